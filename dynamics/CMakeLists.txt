@@ -8,6 +8,8 @@ add_library(predyn_dynamics
   whole_body.cpp
   forward_dynamics.cpp
   hand.cpp
+  nonnegative_least_squares.cpp
+  contact_force_distribution.cpp
   muscles/wrapping.cpp
   muscles/action_lines.cpp
   muscles/muscle_io.cpp

@@ -161,7 +161,7 @@ int count_unknowns(const std::vector<RecoveryContact>& contacts) {
 ForceRecovery::ForceRecovery(const HandModel& hand, std::vector<RecoveryContact> contacts, RecoveryOptions options)
     : hand_(hand), contacts_(std::move(contacts)), options_(options), num_unknowns_(count_unknowns(contacts_)),
       svd_(hand.nq(), std::max(1, num_unknowns_), Eigen::ComputeThinU | Eigen::ComputeThinV),
-      ldlt_(options.nonnegative ? num_unknowns_ : 0) {
+      nnls_(options.nonnegative ? num_unknowns_ : 0) {
   for (const auto& c : contacts_) {
     if (c.joint < 0 || c.joint >= hand.nq())
       throw std::invalid_argument(fmt::format("force recovery: contact '{}' on joint index {} (model has {})", c.name,
@@ -186,9 +186,7 @@ ForceRecovery::ForceRecovery(const HandModel& hand, std::vector<RecoveryContact>
   setup_blocks();
   if (options_.nonnegative) {
     gram_ = MatX::Zero(m, m);
-    reduced_ = MatX::Zero(m, m);
-    btb_ = gradient_ = z_ = rhs_ = VecX::Zero(m);
-    passive_ = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(m, false);
+    btb_ = VecX::Zero(m);
   }
 }
 
@@ -440,57 +438,12 @@ void ForceRecovery::solve_blocks(const VecX& tau, VecX& x, RecoveryReport& rep) 
 }
 
 void ForceRecovery::solve_nnls(const VecX& tau, VecX& x, RecoveryReport& rep) {
-  // Lawson–Hanson active set on min ‖B x − τ‖, x ≥ 0, through the Gram matrix G = BᵀB. The passive-set
-  // subproblem G_PP z_P = (Bᵀτ)_P is solved at full size with identity rows for the fixed (zero)
-  // variables, so nothing is resized.
-  const int m = num_unknowns_;
   rep.nonnegative = true;
   gram_.noalias() = map_.transpose() * map_;
   btb_.noalias() = map_.transpose() * tau;
-  const double scale = std::max({1.0, gram_.diagonal().maxCoeff(), btb_.cwiseAbs().maxCoeff()});
-  const double tol = 1e-13 * scale * m;
-  x.setZero();
-  passive_.setConstant(false);
-  rep.nnls_converged = false;
-  for (int it = 0; it < options_.max_nnls_iterations; ++it) {
-    rep.nnls_iterations = it + 1;
-    gradient_.noalias() = btb_ - gram_ * x;
-    int t = -1;
-    double best = tol;
-    for (int i = 0; i < m; ++i)
-      if (!passive_[i] && gradient_[i] > best) {
-        best = gradient_[i];
-        t = i;
-      }
-    if (t < 0) {
-      rep.nnls_converged = true;
-      break;
-    }
-    passive_[t] = true;
-    for (int inner = 0; inner <= m; ++inner) {
-      for (int i = 0; i < m; ++i)
-        for (int k = 0; k < m; ++k) reduced_(i, k) = (passive_[i] && passive_[k]) ? gram_(i, k) : (i == k ? 1.0 : 0.0);
-      for (int i = 0; i < m; ++i) rhs_[i] = passive_[i] ? btb_[i] : 0.0;
-      ldlt_.compute(reduced_);
-      z_ = ldlt_.solve(rhs_);
-      bool feasible = true;
-      for (int i = 0; i < m; ++i) feasible = feasible && (!passive_[i] || z_[i] > 0.0);
-      if (feasible) {
-        x = z_;
-        break;
-      }
-      double alpha = 1.0;
-      for (int i = 0; i < m; ++i)
-        if (passive_[i] && z_[i] <= 0.0) alpha = std::min(alpha, x[i] / (x[i] - z_[i]));
-      for (int i = 0; i < m; ++i) {
-        x[i] += alpha * (z_[i] - x[i]);
-        if (passive_[i] && x[i] <= 1e-15 * scale) {
-          passive_[i] = false;
-          x[i] = 0.0;
-        }
-      }
-    }
-  }
+  const NonnegativeLeastSquares::Result r = nnls_.solve(gram_, btb_, x, options_.max_nnls_iterations);
+  rep.nnls_iterations = r.iterations;
+  rep.nnls_converged = r.converged;
 }
 
 }  // namespace predyn::hand

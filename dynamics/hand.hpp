@@ -31,6 +31,7 @@
 #include <Eigen/SVD>
 
 #include "dynamics/data.hpp"
+#include "dynamics/nonnegative_least_squares.hpp"
 
 namespace predyn::hand {
 
@@ -237,11 +238,10 @@ class ForceRecovery {
   MatX map_;
   Eigen::JacobiSVD<MatX> svd_;
   VecX utb_, x_tmp_, residual_, row_mask_, tau_used_;
-  // NNLS workspace (fixed size: inactive variables get identity rows so nothing is resized)
-  MatX gram_, reduced_;
-  VecX btb_, gradient_, z_, rhs_;
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> passive_;
-  Eigen::LDLT<MatX> ldlt_;
+  // NNLS workspace
+  MatX gram_;
+  VecX btb_;
+  NonnegativeLeastSquares nnls_;
   // block path workspace
   bool blocked_ = false;
   std::vector<FingerBlock> blocks_;

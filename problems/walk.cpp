@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "dynamics/forward_dynamics.hpp"
 #include "dynamics/lagrangian.hpp"
+#include "dynamics/contact_force_distribution.hpp"
 #include "dynamics/points.hpp"
 #include "dynamics/whole_body.hpp"
 #include "ocp/terms.hpp"
@@ -59,89 +61,97 @@ void state_at(const WalkingStageProblem& st, const ocp::VecX& x, double tau, int
   q[tx] += shift;
 }
 
+/// One stage of the composed motion as the replay reads it: the transcription, its solution, the
+/// forward shift of pelvis_tx and the stage's start time in the composed motion.
+struct StageSpline {
+  const WalkingStageProblem* stage = nullptr;
+  const ocp::VecX* x = nullptr;
+  double shift_x = 0.0, t0 = 0.0;
+};
+
 struct Replay {
   double deviation = 0.0;  ///< rad (or m), worst over the intervals; +∞ when an integration failed
   std::string status = "ok", worst;
+  double max_force_change = 0.0;  ///< N, largest |F − F_lin| of a point
+  std::string force_change_worst;
+  double max_unbalanced = 0.0;    ///< N or N m, largest virtual-joint generalized force left unbalanced
+  std::string unbalanced_worst;
 };
 
-/// Forward-dynamics replay of a contact-mode motion: from each node's state (every spi-th sample),
-/// integrate M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized
-/// state there. τ: the solution's actuated torques (Eq. 1 minus Σ Jᵀ F along the spline, linear
-/// between the fine samples), zero on the virtual joints.
-///   hold_feet false — every point pushes with the solution's forces (linear between samples).
-///   hold_feet true  — the points in contact at both ends of the interval (not flexed toes) are held
-///     by the floor where they are at its start: bilateral contact whose forces are the Lagrange
-///     multipliers λ of J_c q̈ = −J̇_c q̇ − 2ω ṗ − ω²(p − p₀) (Baumgarte, ω = 50/s); the others push
-///     with the solution's forces.
-/// Why both: with prescribed forces a loaded foot is an inverted pendulum about its ankle axes with a
-/// time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting ~7 cm below the
-/// axis), so the open-loop replay amplifies any mismatch by orders of magnitude over one node
-/// interval; the floor removes that instability where a foot is held, as it does for a person.
-Replay replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi, bool hold_feet) {
+/// Forward-dynamics replay of a contact-mode motion: from each node's state, integrate
+/// M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized state there.
+/// τ and F are functions of time only (open loop), the transcription's own at every instant t:
+///   F(t) — the friction-pyramid forces of the points in contact inside the interval nearest to the
+///     linear interpolant F_lin(t) of the force samples that balance the virtual joints on the
+///     stage's B-spline motion at t (ContactForceDistribution). The transcription enforces that
+///     balance at its samples only; between them F_lin leaves up to ~100 N unbalanced. Where balance
+///     inside the pyramids is possible, F(t) achieves it and the spline motion solves the equations
+///     of motion exactly; where it is not, the remainder (max_unbalanced) is the motion's dynamic
+///     inconsistency between the samples and drives the replay away.
+///   τ(t) = Eq. 1 − Σ J_cᵀ F_c on the spline at t, on the actuated joints; zero on the virtual ones.
+/// Why both must be exact: with prescribed forces a loaded foot is an inverted pendulum about its
+/// ankle axes with a time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting
+/// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
+/// interval (measured: τ linear between the 10× samples with F = F_lin gave 4.9 rad, τ exact with
+/// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced).
+Replay replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
+                             const std::vector<StageSpline>& splines, double friction) {
   const int n = model.nq, S = static_cast<int>(tr.time.size());
   const int nc = static_cast<int>(tr.contact_points.size());
+  const int tx = model.joint_index("pelvis_tx");
   Replay out;
-  Data d(model), dk(model);
-  PointJacobians pj(n);
+  Data d(model), ds(model);
   std::vector<ExternalPointForce> pushing;
-  VecX tau(n), qdd_free(n), zero = VecX::Zero(n);
-  for (int i0 = 0; i0 + spi < S; i0 += spi) {
-    const int i1 = i0 + spi;
-    if (tr.stage[i0] != tr.stage[i1]) continue;
-    const double t0 = tr.time[i0], t1 = tr.time[i1];
-    std::vector<int> held;
-    std::vector<bool> is_held(nc, false);
-    if (hold_feet)
-      for (int c = 0; c < nc; ++c)
-        if (tr.in_contact(i0, c) > 0.5 && tr.in_contact(i1, c) > 0.5 && tr.toe_flexed(i0, c) < 0.5 &&
-            tr.toe_flexed(i1, c) < 0.5) {
-          held.push_back(c);
-          is_held[c] = true;
-        }
-    const int m = 3 * static_cast<int>(held.size());
-    std::vector<Vec3> p0;
-    forward_kinematics(model, dk, VecX(tr.q.row(i0).transpose()));
-    for (int c : held) {
-      const NamedPoint& pt = model.points[tr.contact_points[c]];
-      p0.push_back(point_position(dk, pt.joint, pt.position));
+  std::vector<ContactForceDistribution::Contact> contacts;
+  for (int c : tr.contact_points) contacts.push_back({model.points[c].joint, model.points[c].position});
+  ContactForceDistribution balance(model, contacts, friction);
+  VecX f(3 * nc), f_lin(3 * nc);
+  VecX tau(n), qdd(n), qs(n), qds(n), qdds(n), ext(n);
+  // node intervals stage by stage: a stage's samples start on its first node (the junction sample
+  // repeats the previous stage's last one)
+  for (int i0 = 0, k = 0; i0 + spi < S; i0 += spi, ++k) {
+    if (tr.stage[i0 + 1] != tr.stage[i0]) {  // i0 is a stage's last node: the next stage starts at i0 + 1
+      i0 = i0 + 1 - spi;
+      k = -1;
+      continue;
     }
-    MatX Jc(m, n), MinvJt(n, m), Sc(m, m);
-    VecX rhs(m);
-    auto accel = [&](double tt, const VecX& q, const VecX& qd, VecX& qdd) {
-      const double u = std::clamp((tt - t0) / (t1 - t0), 0.0, 1.0) * spi;
-      const int k = std::min(static_cast<int>(u), spi - 1);
-      const double a = u - k;
-      const int j0 = i0 + k, j1 = i0 + k + 1;
-      tau = (1 - a) * tr.tau.row(j0).transpose() + a * tr.tau.row(j1).transpose();
+    const int i1 = i0 + spi;
+    const StageSpline& sp = splines.at(static_cast<size_t>(tr.stage[i0]));
+    const WalkingStageProblem& st = *sp.stage;
+    const double t0 = tr.time[i0], t1 = tr.time[i1];
+    // the points that carry force inside the stage's node interval k
+    assert(tr.stage[i1] == tr.stage[i0] && k + 1 < st.problem->num_nodes(st.phase));
+    std::vector<bool> loaded(nc);
+    for (int c = 0; c < nc; ++c) loaded[c] = st.in_contact[k][c] && st.in_contact[k + 1][c];
+    auto accel = [&](double tt, const VecX& q, const VecX& qd, VecX& qdd_out) {
+      const double s = std::clamp((tt - sp.t0) / st.duration, 0.0, 1.0);
+      state_at(st, *sp.x, s, tx, sp.shift_x, qs, qds, qdds);
+      f_lin = forces_at(st, *sp.x, s);
+      tau = inverse_dynamics(model, ds, qs, qds, qdds);
+      const ContactForceDistribution::Result bal = balance.solve(ds, tau, loaded, f_lin, f);
+      if (bal.unbalanced > out.max_unbalanced) {
+        out.max_unbalanced = bal.unbalanced;
+        out.unbalanced_worst = fmt::format("{} at t = {:.3f} s", model.joints[bal.worst_row].name, tt);
+      }
+      ext.setZero();
+      for (int c = 0; c < nc; ++c) {
+        const double change = (f - f_lin).segment<3>(3 * c).norm();
+        if (change > out.max_force_change) {
+          out.max_force_change = change;
+          out.force_change_worst = fmt::format("{} at t = {:.3f} s", model.points[tr.contact_points[c]].name, tt);
+        }
+        const NamedPoint& pt = model.points[tr.contact_points[c]];
+        add_external_force(model, ds, pt.joint, pt.position, f.segment<3>(3 * c), Vec3::Zero(), ext);
+      }
+      tau -= ext;
       for (int j = 0; j < n; ++j)
         if (!model.joints[j].actuated) tau[j] = 0.0;
       pushing.clear();
       for (int c = 0; c < nc; ++c) {
-        if (is_held[c]) continue;
         const NamedPoint& pt = model.points[tr.contact_points[c]];
-        const Vec3 f = (1 - a) * tr.force.row(j0).segment<3>(3 * c).transpose() +
-                       a * tr.force.row(j1).segment<3>(3 * c).transpose();
-        pushing.push_back({pt.joint, pt.position, f, Vec3::Zero()});
+        pushing.push_back({pt.joint, pt.position, f.segment<3>(3 * c), Vec3::Zero()});
       }
-      forward_dynamics(model, d, q, qd, tau, pushing, qdd_free);
-      qdd = qdd_free;
-      if (m == 0) return;
-      forward_kinematics(model, dk, q, qd, zero);  // point accelerations at q̈ = 0: J̇_c q̇
-      constexpr double w = 50.0;
-      for (size_t r = 0; r < held.size(); ++r) {
-        const NamedPoint& pt = model.points[tr.contact_points[held[r]]];
-        const PointState ps = point_state(dk, pt.joint, pt.position);
-        point_jacobians(model, dk, pt.joint, pt.position, pj, false);
-        Jc.middleRows<3>(3 * r) = pj.pos_q;
-        rhs.segment<3>(3 * r) = -ps.acceleration - 2 * w * ps.velocity - w * w * (ps.position - p0[r]);
-      }
-      MinvJt = d.llt.solve(Jc.transpose());
-      // the held points of a flat foot over-determine its 6 DOF: S is singular; a small
-      // regularization picks the least-norm multipliers
-      Sc = Jc * MinvJt;
-      Sc.diagonal().array() += 1e-9 * (1.0 + Sc.diagonal().cwiseAbs().maxCoeff());
-      rhs -= Jc * qdd_free;
-      qdd += MinvJt * Sc.ldlt().solve(rhs);
+      qdd_out = forward_dynamics(model, d, q, qd, tau, pushing, qdd);
     };
     const solvers::SimulationResult sim =
         solvers::simulate(n, accel, tr.q.row(i0).transpose(), tr.qd.row(i0).transpose(), {t0, t1});
@@ -371,17 +381,25 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
       v.max_junction_jump_qd = std::max(v.max_junction_jump_qd, (tr.qd.row(i) - tr.qd.row(i - 1)).cwiseAbs().maxCoeff());
     }
 
-  // forward-dynamics replays (contact mode), twice: with the solution's forces, and with the feet
-  // held by the floor (see replay_node_intervals)
+  // forward-dynamics replays (contact mode)
   if (req.normal.mode == WalkingMode::Contact) {
-    const Replay open = replay_node_intervals(model, tr, spi, false);
-    v.max_replay_deviation = open.deviation;
-    v.replay_status = open.status;
-    v.replay_worst = open.worst;
-    const Replay held = replay_node_intervals(model, tr, spi, true);
-    v.max_constrained_replay_deviation = held.deviation;
-    v.constrained_replay_status = held.status;
-    v.constrained_replay_worst = held.worst;
+    std::vector<StageSpline> splines;
+    double ts = 0.0;
+    splines.push_back({&si.stage, &si.result.x, 0.0, ts});
+    ts += si.stage.duration;
+    for (int r = 0; r < nrep; ++r) {
+      splines.push_back({&sn.stage, &sn.result.x, x_normal + 2 * L * r, ts});
+      ts += sn.stage.duration;
+    }
+    splines.push_back({&sf.stage, &sf.result.x, 0.0, ts});
+    const Replay r = replay_node_intervals(model, tr, spi, splines, g.friction);
+    v.max_replay_deviation = r.deviation;
+    v.replay_status = r.status;
+    v.replay_worst = r.worst;
+    v.max_replay_force_change = r.max_force_change;
+    v.replay_force_change_worst = r.force_change_worst;
+    v.max_replay_unbalanced = r.max_unbalanced;
+    v.replay_unbalanced_worst = r.unbalanced_worst;
   }
 
   out.success = solvers::succeeded(si.result.status) && solvers::succeeded(sn.result.status) &&

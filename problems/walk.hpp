@@ -45,14 +45,18 @@ struct WalkVerification {
   double max_joint_limit_violation = 0.0;  ///< rad or m
   double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
   double max_junction_jump_q = 0.0, max_junction_jump_qd = 0.0;  ///< stage junctions
-  double max_replay_deviation = -1.0;  ///< rad, forward-dynamics replay node to node (contact mode; −1 not run)
+  /// Forward-dynamics replay node to node (contact mode; see solve_walk): rad, −1 not run. Its forces
+  /// are the friction-pyramid forces nearest to the linear interpolant of the force samples that
+  /// balance the virtual joints on the spline motion at every instant.
+  double max_replay_deviation = -1.0;
   std::string replay_status;
   std::string replay_worst;            ///< joint and interval start of the worst replay deviation
-  /// The same replay with the points in contact held by the floor (their forces from the contact
-  /// constraint instead of the solution's; see solve_walk): rad, −1 not run.
-  double max_constrained_replay_deviation = -1.0;
-  std::string constrained_replay_status;
-  std::string constrained_replay_worst;
+  double max_replay_force_change = 0.0;   ///< N, largest change of a point's force from the interpolant
+  std::string replay_force_change_worst;
+  /// N or N m: the largest virtual-joint generalized force that no force inside the friction
+  /// pyramids balances (0 when the motion is dynamically consistent between the nodes)
+  double max_replay_unbalanced = 0.0;
+  std::string replay_unbalanced_worst;
 };
 
 struct WalkResult {

@@ -92,10 +92,7 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, "ZMP outside the support (m)");
   check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
   if (req.normal.mode == WalkingMode::Contact) {
-    check(v.max_replay_deviation, lim.replay,
-          fmt::format("forward-dynamics replay deviation, prescribed forces ({})", v.replay_worst));
-    check(v.max_constrained_replay_deviation, lim.replay,
-          fmt::format("forward-dynamics replay deviation, feet held by the floor ({})", v.constrained_replay_worst));
+    check(v.max_replay_deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay_worst));
   }
 
   // steady walking: the gait measures come from the repeated normal strides when there are any
@@ -138,9 +135,10 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        {"max_replay_deviation_rad", v.max_replay_deviation},
                        {"replay_status", v.replay_status},
                        {"replay_worst", v.replay_worst},
-                       {"max_constrained_replay_deviation_rad", v.max_constrained_replay_deviation},
-                       {"constrained_replay_status", v.constrained_replay_status},
-                       {"constrained_replay_worst", v.constrained_replay_worst}};
+                       {"max_replay_force_change_n", v.max_replay_force_change},
+                       {"replay_force_change_worst", v.replay_force_change_worst},
+                       {"max_replay_unbalanced", v.max_replay_unbalanced},
+                       {"replay_unbalanced_worst", v.replay_unbalanced_worst}};
   j["gait"] = to_json(gait);
   try {
     fs::create_directories(opt.out_dir);
@@ -161,9 +159,15 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
   out << fmt::format(
       "  between nodes: penetration {:.2e} m, stance slip {:.2e} m, joint limits {:.2e}, ZMP outside {:.2e} m; "
-      "junction jumps q {:.1e} qd {:.1e}; replay {:.2e} (prescribed forces), {:.2e} (feet held by the floor)\n",
+      "junction jumps q {:.1e} qd {:.1e}\n",
       v.max_penetration, v.max_stance_slip, v.max_joint_limit_violation, v.max_zmp_outside, v.max_junction_jump_q,
-      v.max_junction_jump_qd, v.max_replay_deviation, v.max_constrained_replay_deviation);
+      v.max_junction_jump_qd);
+  if (v.max_replay_deviation >= 0)
+    out << fmt::format(
+        "  forward-dynamics replay: deviation {:.2e} ({}); forces within {:.1f} N of the interpolated samples ({}), "
+        "unbalanced virtual-joint force {:.2e} ({})\n",
+        v.max_replay_deviation, v.replay_worst, v.max_replay_force_change, v.replay_force_change_worst,
+        v.max_replay_unbalanced, v.replay_unbalanced_worst);
   out << format_gait_summary(gait);
   out << fmt::format("results in {}/ (solution.csv, summary.json, walk.mot)\n", opt.out_dir);
   for (const std::string& f : failures) err << "predyn: " << f << "\n";

@@ -288,13 +288,19 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       const std::vector<Input> qin = {p->channel_at_tau(ph, Q, between(k, b))};
       for (int ci = 0; ci < 8; ++ci) {
         if (out.toe_flexed[k][ci] || out.toe_flexed[k + 1][ci]) continue;
-        // a foot flat on both nodes is pinned there; a row at the middle would be all but parallel to
-        // those equalities (measured: Ipopt stalls on the standing-still ends of the initial and
-        // final stages), and the smoothing term already keeps it from dipping between them
-        const int side = ci / 4;
-        if (out.foot_mode[k][side] == FootContact::Flat && out.foot_mode[k + 1][side] == FootContact::Flat) continue;
+        // Standing still (both feet flat on both nodes) is exempt: the pinned feet barely move, a row
+        // at the middle is then all but parallel to the node equalities, and Ipopt stalls
+        // (measured on the standing ends of the initial and final stages). A flat stance foot of
+        // walking, pinned at the nodes only, dipped 1.3 mm between them; its rows allow 0.5 mm
+        // (half the check's bound), so they bind only where it would dip (measured: with z ≥ 0 the
+        // normal stage found two optima 5% apart from five perturbed guesses).
+        auto flat = [&](int side) {
+          return out.foot_mode[k][side] == FootContact::Flat && out.foot_mode[k + 1][side] == FootContact::Flat;
+        };
+        if (flat(0) && flat(1)) continue;
+        const double floor = flat(ci / 4) ? -5e-4 : 0.0;
         p->add_constraint("above ground between nodes " + model.points[contacts[ci]].name, point_terms[ci], qin,
-                          Vec3(-kInf, -kInf, 0.0), Vec3(kInf, kInf, kInf), ph.index, k);
+                          Vec3(-kInf, -kInf, floor), Vec3(kInf, kInf, kInf), ph.index, k);
       }
     }
 

@@ -326,3 +326,23 @@ TEST(NoAllocationHand, FingerBlockLeastSquaresAllocatesNothing) {
   q.setZero();  // straight fingers: the rank-deficient branch
   EXPECT_EQ(allocations_of(all), 0);
 }
+
+#include "dynamics/contact_force_distribution.hpp"
+
+TEST(NoAllocationContactForces, BalancingGroundForcesAllocateNothing) {
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  std::vector<ContactForceDistribution::Contact> contacts;
+  for (const NamedPoint& p : model.points)
+    if (p.kind == "contact") contacts.push_back({p.joint, p.position});
+  ContactForceDistribution dist(model, contacts, 0.8);
+  Data d(model);
+  const VecX q = VecX::Zero(model.nq);
+  const VecX tau = inverse_dynamics(model, d, q, q, q);
+  const std::vector<bool> loaded(contacts.size(), true);
+  const VecX f_ref = VecX::Zero(3 * static_cast<int>(contacts.size()));
+  VecX f(f_ref.size());
+  auto solve = [&] { dist.solve(d, tau, loaded, f_ref, f); };
+  solve();
+  EXPECT_EQ(allocations_of(solve), 0);
+}
