@@ -88,6 +88,7 @@ std::string AffineOfTerm::output_name(int r) const {
 }
 
 void convex_hull_halfplanes(const std::vector<Eigen::Vector2d>& pts, MatX& A, VecX& c) {
+  if (pts.size() < 3) throw std::invalid_argument(fmt::format("convex hull of {} points is degenerate", pts.size()));
   // Andrew's monotone chain, counter-clockwise hull; an edge p→q has its interior on the left.
   std::vector<Eigen::Vector2d> p = pts;
   std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });

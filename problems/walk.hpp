@@ -44,6 +44,7 @@ struct WalkVerification {
   double max_stance_slip = 0.0;        ///< m, largest horizontal drift of a scheduled contact point
   double max_joint_limit_violation = 0.0;  ///< rad or m
   double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
+  std::string zmp_worst;               ///< when, where, and the vertical ground force there
   double max_junction_jump_q = 0.0, max_junction_jump_qd = 0.0;  ///< stage junctions
   /// Forward-dynamics replay node to node (contact mode; see solve_walk): rad, −1 not run. Its forces
   /// are the friction-pyramid forces nearest to the linear interpolant of the force samples that

@@ -89,7 +89,7 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   check(v.max_node_violation, lim.node_violation, "constraint violation at the nodes");
   check(v.max_penetration, lim.penetration, fmt::format("ground penetration between nodes (m; {})", v.penetration_worst));
   check(v.max_joint_limit_violation, lim.joint_limits, "joint-limit violation between nodes");
-  if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, "ZMP outside the support (m)");
+  if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
   check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
   if (req.normal.mode == WalkingMode::Contact) {
     check(v.max_replay_deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay_worst));
@@ -130,6 +130,7 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        {"max_stance_slip_m", v.max_stance_slip},
                        {"max_joint_limit_violation", v.max_joint_limit_violation},
                        {"max_zmp_outside_support_m", v.max_zmp_outside},
+                       {"zmp_worst", v.zmp_worst},
                        {"max_junction_jump_q", v.max_junction_jump_q},
                        {"max_junction_jump_qd", v.max_junction_jump_qd},
                        {"max_replay_deviation_rad", v.max_replay_deviation},

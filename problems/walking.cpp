@@ -283,9 +283,15 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   // (the toe of a foot rolling over its forefoot, or just off it, is exempt as on the nodes)
   const int B = spec.between_node_points;
   auto between = [&](int k, int b) { return (k + (b + 1.0) / (B + 1.0)) / (K - 1.0); };
+  // A moving foot gets 3 floor samples per between-node point (rows are cheap, and a heel just off
+  // the floor dipped 1.6 mm early in an interval whose middle it cleared); a flat stance foot gets
+  // them at the between-node points only (see below).
+  const int floor_samples = 3 * B;
   for (int k = 0; k + 1 < K; ++k)
-    for (int b = 0; b < B; ++b) {
-      const std::vector<Input> qin = {p->channel_at_tau(ph, Q, between(k, b))};
+    for (int b = 0; b < floor_samples; ++b) {
+      const double tau_b = (k + (b + 1.0) / (floor_samples + 1.0)) / (K - 1.0);
+      const bool at_between_point = b % 3 == 1;  // (3j + 2) / (3B + 1) ≈ (j + 1) / (B + 1)
+      const std::vector<Input> qin = {p->channel_at_tau(ph, Q, tau_b)};
       for (int ci = 0; ci < 8; ++ci) {
         if (out.toe_flexed[k][ci] || out.toe_flexed[k + 1][ci]) continue;
         // Standing still (both feet flat on both nodes) is exempt: the pinned feet barely move, a row
@@ -298,6 +304,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
           return out.foot_mode[k][side] == FootContact::Flat && out.foot_mode[k + 1][side] == FootContact::Flat;
         };
         if (flat(0) && flat(1)) continue;
+        if (flat(ci / 4) && !at_between_point) continue;
         const double floor = flat(ci / 4) ? -5e-4 : 0.0;
         p->add_constraint("above ground between nodes " + model.points[contacts[ci]].name, point_terms[ci], qin,
                           Vec3(-kInf, -kInf, floor), Vec3(kInf, kInf, kInf), ph.index, k);
@@ -336,16 +343,34 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       const int k = on_node ? s : (s - K) / B;
       const double tau_s = on_node ? p->node_tau(ph, k) : between(k, (s - K) % B);
       if (on_node) items.push_back({"max torque", torque, body(k), ph.index, k});
-      // the foot support region: the footprints of the points in contact
+      // The foot support region: the footprints of the points in contact. On a node, of the points
+      // in contact on both sides of it (inside the stage): the ZMP of a spline with continuous q̈ is
+      // continuous, so where a contact begins or ends it must lie in the support of both sides
+      // (measured: with the support of the node itself the ZMP drifted toward the landing heel in
+      // the interval before touch-down, 0.28 m outside the support there).
       std::vector<Eigen::Vector2d> support;
+      constexpr double side_step = 1e-6;
+      const double before = on_node ? std::max(0.0, tau_s - side_step) : tau_s;
+      const double after = on_node ? std::min(1.0, tau_s + side_step) : tau_s;
       for (int side = 0; side < 2; ++side) {
-        const ContactWindow* w = nullptr;
-        const FootContact mode = mode_at(side == 0 ? right : left, tau_s, &w);
+        const ContactWindow *w = nullptr, *w_before = nullptr;
+        const FootContact mode = mode_at(side == 0 ? right : left, after, &w);
+        const FootContact mode_before = mode_at(side == 0 ? right : left, before, &w_before);
         for (int i = 0; i < 4; ++i)
-          if (point_in_contact(mode, i)) {
+          if (point_in_contact(mode, i) && point_in_contact(mode_before, i) && w->x == w_before->x) {
             const Vec3 r = rest_position(contacts[side * 4 + i]);
             support.emplace_back(w->x + r.x(), r.y());
           }
+      }
+      // Where only one or two points are in contact on both sides (toe-off while the other foot is
+      // still on its heel), their 1 cm contact patches make the region (a point or a segment has
+      // no interior for the ZMP rows).
+      if (support.size() < 3) {
+        const std::vector<Eigen::Vector2d> points = support;
+        support.clear();
+        for (const Eigen::Vector2d& pt : points)
+          for (const double dx : {-0.005, 0.005})
+            for (const double dy : {-0.005, 0.005}) support.emplace_back(pt.x() + dx, pt.y() + dy);
       }
       // a·zmp ≤ c  ⇔  a·(m_x, m_y) − c m_z ≤ 0 with m_z = f_z > 0 (Eq. 6 times its denominator: no
       // pole where the vertical force vanishes); walking never leaves the ground, so f_z ≥ 10% of weight

@@ -115,4 +115,7 @@ TEST(ConvexHull, HalfPlanesOfASquareWithInteriorPoints) {
   for (const Eigen::Vector2d& p : {Eigen::Vector2d(1.01, 0.5), Eigen::Vector2d(-0.01, 0.5), Eigen::Vector2d(0.5, 1.2)})
     EXPECT_FALSE(((A * p - c).array() <= 0).all());
   EXPECT_THROW(convex_hull_halfplanes({{0, 0}, {1, 1}, {2, 2}}, A, c), std::invalid_argument);
+  // fewer than three points (an empty support region once crashed instead of throwing)
+  EXPECT_THROW(convex_hull_halfplanes({}, A, c), std::invalid_argument);
+  EXPECT_THROW(convex_hull_halfplanes({{0, 0}, {1, 0}}, A, c), std::invalid_argument);
 }
