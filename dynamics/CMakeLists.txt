@@ -10,6 +10,7 @@ add_library(predyn_dynamics
   hand.cpp
   nonnegative_least_squares.cpp
   contact_force_distribution.cpp
+  passive_torque.cpp
   muscles/wrapping.cpp
   muscles/action_lines.cpp
   muscles/muscle_io.cpp

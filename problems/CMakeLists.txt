@@ -11,6 +11,7 @@ add_library(predyn_problems
   walking_report.cpp
   walk.cpp
   walking_file.cpp
+  passive_torque_file.cpp
   walk_command.cpp
   term_registry.cpp
   problem_file.cpp

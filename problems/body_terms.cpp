@@ -9,14 +9,28 @@
 
 namespace predyn {
 
-JointTorqueTerm::JointTorqueTerm(const Model& model, std::vector<int> joints)
-    : model_(model), joints_(std::move(joints)), data_(model) {
+namespace {
+/// For each output row (joint rows[r]) the index of its passive law, or −1.
+std::vector<int> passive_rows(const Model& model, const std::vector<int>& rows,
+                              const std::vector<PassiveJointTorque>& passive) {
+  validate_passive_torques(model, passive);
+  std::vector<int> of(rows.size(), -1);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (size_t i = 0; i < passive.size(); ++i)
+      if (passive[i].joint == rows[r]) of[r] = static_cast<int>(i);
+  return of;
+}
+}  // namespace
+
+JointTorqueTerm::JointTorqueTerm(const Model& model, std::vector<int> joints, std::vector<PassiveJointTorque> passive)
+    : model_(model), joints_(std::move(joints)), passive_(std::move(passive)), data_(model) {
   if (joints_.empty())
     for (int j = 0; j < model.nq; ++j)
       if (model.joints[j].actuated) joints_.push_back(j);
   for (int j : joints_)
     if (j < 0 || j >= model.nq)
       throw std::invalid_argument(fmt::format("joint torque term: joint index {} out of range [0, {})", j, model.nq));
+  passive_of_output_ = passive_rows(model, joints_, passive_);
   q_ = qd_ = qdd_ = VecX::Zero(model.nq);
 }
 
@@ -30,7 +44,10 @@ void JointTorqueTerm::unpack(ocp::ConstVec in) {
 void JointTorqueTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
   unpack(in);
   const VecX& tau = inverse_dynamics(model_, data_, q_, qd_, qdd_);
-  for (size_t r = 0; r < joints_.size(); ++r) out[r] = tau[joints_[r]];
+  for (size_t r = 0; r < joints_.size(); ++r) {
+    const int j = joints_[r], l = passive_of_output_[r];
+    out[r] = tau[j] - (l >= 0 ? passive_[l].value(q_[j], qd_[j]) : 0.0);
+  }
 }
 
 void JointTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) {
@@ -43,6 +60,11 @@ void JointTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J)
     J.block(r, 0, 1, n) = data_.dtau_dq.row(j);
     J.block(r, n, 1, n) = data_.dtau_dqd.row(j);
     J.block(r, 2 * n, 1, n) = data_.M.row(j);
+    if (const int l = passive_of_output_[r]; l >= 0) {
+      out[r] -= passive_[l].value(q_[j], qd_[j]);
+      J(r, j) -= passive_[l].d_angle(q_[j]);
+      J(r, n + j) -= passive_[l].d_velocity();
+    }
   }
 }
 
@@ -152,14 +174,15 @@ void ZmpMomentsTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) 
 }
 
 ContactTorqueTerm::ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows,
-                                     double force_scale)
-    : model_(model), contacts_(std::move(contacts)), rows_(std::move(rows)), scale_(force_scale), data_(model),
-      pj_(model.nq) {
+                                     double force_scale, std::vector<PassiveJointTorque> passive)
+    : model_(model), contacts_(std::move(contacts)), rows_(std::move(rows)), scale_(force_scale),
+      passive_(std::move(passive)), data_(model), pj_(model.nq) {
   for (int r : rows_)
     if (r < 0 || r >= model.nq) throw std::invalid_argument(fmt::format("contact torque term: row {} out of range", r));
   for (const Contact& c : contacts_)
     if (c.joint < 0 || c.joint >= model.nq)
       throw std::invalid_argument(fmt::format("contact torque term: contact joint {} out of range", c.joint));
+  passive_of_output_ = passive_rows(model, rows_, passive_);
   q_ = qd_ = qdd_ = ext_ = VecX::Zero(model.nq);
   dext_ = MatX::Zero(model.nq, model.nq);
 }
@@ -179,7 +202,10 @@ void ContactTorqueTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
   for (size_t c = 0; c < contacts_.size(); ++c)
     add_external_force(model_, data_, contacts_[c].joint, contacts_[c].local, scale_ * in.segment<3>(3 * n + 3 * c),
                        Vec3::Zero(), ext_);
-  for (size_t r = 0; r < rows_.size(); ++r) out[r] = tau[rows_[r]] - ext_[rows_[r]];
+  for (size_t r = 0; r < rows_.size(); ++r) {
+    const int j = rows_[r], l = passive_of_output_[r];
+    out[r] = tau[j] - ext_[j] - (l >= 0 ? passive_[l].value(q_[j], qd_[j]) : 0.0);
+  }
 }
 
 void ContactTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) {
@@ -199,6 +225,11 @@ void ContactTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat 
     J.block(r, 0, 1, n) = data_.dtau_dq.row(j) - dext_.row(j);
     J.block(r, n, 1, n) = data_.dtau_dqd.row(j);
     J.block(r, 2 * n, 1, n) = data_.M.row(j);
+    if (const int l = passive_of_output_[r]; l >= 0) {
+      out[r] -= passive_[l].value(q_[j], qd_[j]);
+      J(r, j) -= passive_[l].d_angle(q_[j]);
+      J(r, n + j) -= passive_[l].d_velocity();
+    }
   }
   // ∂r/∂F_c = −(J_c)ᵀ rows: J_c = ∂x_c/∂q
   for (size_t c = 0; c < contacts_.size(); ++c) {

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "dynamics/data.hpp"
+#include "dynamics/passive_torque.hpp"
 #include "dynamics/points.hpp"
 #include "dynamics/whole_body.hpp"
 #include "ocp/term.hpp"
@@ -14,9 +15,12 @@ namespace predyn {
 
 /// Joint torques τ(q, q̇, q̈) by Eq. 1 for the selected joints: inputs [q; q̇; q̈] (3 nq), outputs
 /// τ_j for j in `joints` (default: the actuated joints), with ∂τ/∂(q, q̇, q̈) from the analytic pass.
+/// With passive torques (e.g. a garment's resistance) the output is what the muscles produce,
+/// τ_j − τ_p,j(q_j, q̇_j) (passive_torque.hpp).
 class JointTorqueTerm final : public ocp::Term {
  public:
-  explicit JointTorqueTerm(const Model& model, std::vector<int> joints = {});
+  explicit JointTorqueTerm(const Model& model, std::vector<int> joints = {},
+                           std::vector<PassiveJointTorque> passive = {});
   std::string type() const override { return "joint_torque"; }
   int num_inputs() const override { return 3 * model_.nq; }
   int num_outputs() const override { return static_cast<int>(joints_.size()); }
@@ -31,6 +35,8 @@ class JointTorqueTerm final : public ocp::Term {
   void unpack(ocp::ConstVec in);
   const Model& model_;
   std::vector<int> joints_;
+  std::vector<PassiveJointTorque> passive_;
+  std::vector<int> passive_of_output_;  ///< index into passive_ or −1
   Data data_;
   VecX q_, qd_, qdd_;
 };
@@ -100,7 +106,8 @@ class ZmpMomentsTerm final : public ocp::Term {
 /// Generalized force balance with contact forces: r = τ(q, q̇, q̈) − Σ_c J_cᵀ F_c for the selected
 /// joints, inputs [q; q̇; q̈; F_1; …; F_C] (F_c the world-frame force at contact point c). For the
 /// unactuated (virtual) joints r = 0 is Newton–Euler consistency of the whole body; for the actuated
-/// joints r is the joint torque the muscles must produce.
+/// joints r is the joint torque the muscles must produce (minus the passive torques, if any:
+/// passive_torque.hpp).
 class ContactTorqueTerm final : public ocp::Term {
  public:
   struct Contact {
@@ -109,7 +116,8 @@ class ContactTorqueTerm final : public ocp::Term {
   };
   /// `force_scale` multiplies the force inputs (e.g. body weight, so that the NLP's force variables
   /// are of order one like the joint angles — much better conditioned for the solver).
-  ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows, double force_scale = 1.0);
+  ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows, double force_scale = 1.0,
+                    std::vector<PassiveJointTorque> passive = {});
   std::string type() const override { return "contact_torque"; }
   int num_inputs() const override { return 3 * model_.nq + 3 * static_cast<int>(contacts_.size()); }
   int num_outputs() const override { return static_cast<int>(rows_.size()); }
@@ -125,6 +133,8 @@ class ContactTorqueTerm final : public ocp::Term {
   std::vector<Contact> contacts_;
   std::vector<int> rows_;
   double scale_;
+  std::vector<PassiveJointTorque> passive_;
+  std::vector<int> passive_of_output_;  ///< index into passive_ or −1
   Data data_;
   VecX q_, qd_, qdd_, ext_;
   MatX dext_;

@@ -76,6 +76,8 @@ int main(int argc, char** argv) {
   wk->add_option("--distance", walk.distance, "m, from standing to standing")->check(CLI::PositiveNumber);
   wk->add_option("--step-length", walk.step_length, "m (default: the stage files')");
   wk->add_option("--speed", walk.speed, "m/s (default: the stage files')");
+  wk->add_option("--garment", walk.garment,
+                 "passive joint-torque laws (YAML, e.g. a garment's fitted resistance): the cost sees the muscles' share");
   wk->add_option("--mode", walk.mode, "seed (the paper: no ground forces) or contact (ground reaction forces)")
       ->check(CLI::IsMember({"seed", "contact"}));
   wk->add_option("--stages", walk.stages_dir, "folder with initial.yaml, normal.yaml, final.yaml");

@@ -21,9 +21,9 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
 
   MatX A(2, 3);
   A << 1, 0, -2, 0.5, 3, 0;
-  s.push_back({"linear", std::make_shared<LinearTerm>(A, Eigen::Vector2d(0.1, -0.2)), uniform(3, 2.0)});
-  s.push_back({"difference", LinearTerm::difference(3, {0, 2}, Eigen::Vector2d(1.0, 0.0)), uniform(6, 2.0)});
-  s.push_back({"weighted_squares", std::make_shared<WeightedSquaresTerm>(Eigen::Vector3d(1, 2, 0.5)), uniform(3, 2.0)});
+  s.push_back({"linear", std::make_shared<LinearTerm>(A, (VecX(2) << 0.1, -0.2).finished()), uniform(3, 2.0)});
+  s.push_back({"difference", LinearTerm::difference(3, {0, 2}, (VecX(2) << 1.0, 0.0).finished()), uniform(6, 2.0)});
+  s.push_back({"weighted_squares", std::make_shared<WeightedSquaresTerm>((VecX(3) << 1, 2, 0.5).finished()), uniform(3, 2.0)});
   s.push_back({"double_integrator", std::make_shared<DoubleIntegratorOde>(2), uniform(6, 2.0)});
   s.push_back({"brachistochrone", std::make_shared<BrachistochroneOde>(9.81), uniform(4, 2.0)});
   auto ode = std::make_shared<DoubleIntegratorOde>(1);
@@ -44,6 +44,15 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
                  x[x.size() - 1] = 1.0;
                  return x;
                }});
+  // a passive torque (a garment's fitted law) on the first actuated joint: cubic in angle, linear
+  // in velocity, a fitted range narrower than the random states so both branches are exercised
+  std::vector<PassiveJointTorque> passive;
+  for (int j = 0; j < n && passive.empty(); ++j)
+    if (model.joints[j].actuated)
+      passive.push_back({j, model.joints[j].name, 0.2, {0.5, -3.0, 1.5, 4.0}, 0.7, -0.4, 0.6});
+  if (!passive.empty())
+    s.push_back({"joint_torque(passive)", std::make_shared<JointTorqueTerm>(model, std::vector<int>{}, passive),
+                 body_state});
   if (!model.points.empty()) {
     const NamedPoint& p = model.points.front();
     s.push_back({"point_position", std::make_shared<PointPositionTerm>(model, p.joint, p.position, p.name),
@@ -53,15 +62,18 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
     std::vector<int> rows(n);
     for (int j = 0; j < n; ++j) rows[j] = j;
     const int nc = static_cast<int>(contacts.size());
-    s.push_back({"contact_torque", std::make_shared<ContactTorqueTerm>(model, contacts, rows),
-                 [body_state, nc](std::mt19937& rng) {
-                   std::uniform_real_distribution<double> u(-100, 100);
-                   VecX x = body_state(rng);
-                   const auto m = x.size();
-                   x.conservativeResize(m + 3 * nc);
-                   for (int i = 0; i < 3 * nc; ++i) x[m + i] = u(rng);
-                   return x;
-                 }});
+    auto with_forces = [body_state, nc](std::mt19937& rng) {
+      std::uniform_real_distribution<double> u(-100, 100);
+      VecX x = body_state(rng);
+      const auto m = x.size();
+      x.conservativeResize(m + 3 * nc);
+      for (int i = 0; i < 3 * nc; ++i) x[m + i] = u(rng);
+      return x;
+    };
+    s.push_back({"contact_torque", std::make_shared<ContactTorqueTerm>(model, contacts, rows), with_forces});
+    if (!passive.empty())
+      s.push_back({"contact_torque(passive)", std::make_shared<ContactTorqueTerm>(model, contacts, rows, 1.0, passive),
+                   with_forces});
   }
   {  // a point of the ZMP's support polygon check: A zmp − c ≤ 0
     MatX H;

@@ -88,7 +88,8 @@ struct Replay {
 ///     inside the pyramids is possible, F(t) achieves it and the spline motion solves the equations
 ///     of motion exactly; where it is not, the remainder (max_unbalanced) is the motion's dynamic
 ///     inconsistency between the samples and drives the replay away.
-///   τ(t) = Eq. 1 − Σ J_cᵀ F_c on the spline at t, on the actuated joints; zero on the virtual ones.
+///   τ(t) = Eq. 1 − Σ J_cᵀ F_c − τ_p on the spline at t, on the actuated joints (the muscles'
+///     share; zero on the virtual joints), plus the passive torques τ_p of the replayed state.
 /// Why both must be exact: with prescribed forces a loaded foot is an inverted pendulum about its
 /// ankle axes with a time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting
 /// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
@@ -146,6 +147,9 @@ Replay replay_node_intervals(const Model& model, const WalkingTrajectory& tr, in
       tau -= ext;
       for (int j = 0; j < n; ++j)
         if (!model.joints[j].actuated) tau[j] = 0.0;
+      // the muscles' share open loop; the passive torques act on the replayed state
+      for (const PassiveJointTorque& l : st.passive_torques)
+        tau[l.joint] += l.value(q[l.joint], qd[l.joint]) - l.value(qs[l.joint], qds[l.joint]);
       pushing.clear();
       for (int c = 0; c < nc; ++c) {
         const NamedPoint& pt = model.points[tr.contact_points[c]];
@@ -196,7 +200,9 @@ void append_stage_samples(const Model& model, const WalkingStageProblem& st, con
     append_row(out.q, q);
     append_row(out.qd, qd);
     append_row(out.qdd, qdd);
-    append_row(out.tau, tau_id - ext);
+    VecX muscles = tau_id - ext;
+    for (const PassiveJointTorque& l : st.passive_torques) muscles[l.joint] -= l.value(q[l.joint], qd[l.joint]);
+    append_row(out.tau, muscles);
     append_row(out.force, f);
     // scheduled contact: a sample on a node takes the node's flag; between nodes a point is in
     // contact only when both neighbouring nodes have it (switches happen on nodes)
@@ -273,6 +279,7 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
     s.gait = req.normal.gait;
     s.mode = req.normal.mode;
     s.normalize_torques = req.normal.normalize_torques;
+    s.passive_torques = req.normal.passive_torques;
     return s;
   };
 

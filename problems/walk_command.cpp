@@ -7,6 +7,7 @@
 
 #include "dynamics/input_error.hpp"
 #include "problems/atomic_file.hpp"
+#include "problems/passive_torque_file.hpp"
 #include "problems/walk.hpp"
 #include "problems/walking_file.hpp"
 #include "problems/walking_report.hpp"
@@ -58,6 +59,7 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
     if (!(req.normal.gait.speed > 0.1 && req.normal.gait.speed < 5.0))
       throw InputError("--speed", 0, 0, fmt::format("expected a speed in (0.1, 5) m/s, got {}", req.normal.gait.speed));
     for (auto* s : {&req.solver, &*req.initial_solver, &*req.final_solver}) s->quiet = opt.quiet;
+    if (opt.garment) req.normal.passive_torques = load_passive_torques(*opt.garment, *model);
   } catch (const InputError& e) {
     err << "predyn: error: " << e.what() << "\n";
     return 2;
@@ -107,6 +109,8 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   j["normal_stride_repeats"] = w.normal_repeats;
   j["first_step_m"] = w.first_step;
   j["duration_s"] = w.trajectory.time.empty() ? 0.0 : w.trajectory.time.back();
+  j["garment"] = opt.garment ? nlohmann::ordered_json(*opt.garment) : nlohmann::ordered_json();
+  for (const PassiveJointTorque& l : req.normal.passive_torques) j["passive_torque_joints"].push_back(l.joint_name);
   for (const SolvedStage& s : w.stages) {
     nlohmann::ordered_json st;
     st["status"] = solvers::to_string(s.result.status);

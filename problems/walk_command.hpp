@@ -14,6 +14,7 @@ struct WalkCommandOptions {
   std::optional<std::string> mode;   ///< "seed" or "contact" (default: the stage files')
   std::string stages_dir;            ///< folder with initial.yaml, normal.yaml, final.yaml
   std::string out_dir = "results/walk";
+  std::optional<std::string> garment;  ///< passive joint-torque laws (passive_torque_file.hpp)
   bool quiet = false;
 };
 

@@ -164,6 +164,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   const FootPoints feet = foot_points(model);
 
   WalkingStageProblem out;
+  validate_passive_torques(model, spec.passive_torques);
+  out.passive_torques = spec.passive_torques;
   out.duration = T;
   auto p = std::make_unique<OcpProblem>();
   const PhaseId ph = p->add_bspline_phase("stride", n, spec.degree, spec.control_points, Duration::fixed(T), K,
@@ -329,7 +331,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   if (spec.mode == WalkingMode::Kinematic) {
     out.forces = {-1};
   } else if (spec.mode == WalkingMode::Seed) {
-    auto torque = std::make_shared<JointTorqueTerm>(model, out.actuated);
+    auto torque = std::make_shared<JointTorqueTerm>(model, out.actuated, spec.passive_torques);
     const double weight = model.total_mass * std::abs(model.gravity[2]);
     auto moments = std::make_shared<ZmpMomentsTerm>(model, weight);
     auto body_at = [&](double tau) {
@@ -460,7 +462,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     for (int j = 0; j < n; ++j)
       if (!model.joints[j].actuated) virtual_rows.push_back(j);
     auto balance = std::make_shared<ContactTorqueTerm>(model, cs, virtual_rows, weight);
-    auto torque = std::make_shared<ContactTorqueTerm>(model, cs, out.actuated, weight);
+    auto torque = std::make_shared<ContactTorqueTerm>(model, cs, out.actuated, weight, spec.passive_torques);
     out.force_scale = weight;
     MatX pyramid(4, 3);
     pyramid << 1, 0, -g.friction, -1, 0, -g.friction, 0, 1, -g.friction, 0, -1, -g.friction;

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "dynamics/model.hpp"
+#include "dynamics/passive_torque.hpp"
 #include "ocp/problem.hpp"
 
 namespace predyn {
@@ -79,6 +80,9 @@ struct WalkingStageSpec {
   /// continuity between stages): initial stage — its end state; final stage — its start state.
   /// Each holds [q; q̇] (2 nq) in the stage's own frame (pelvis_tx as it will be in the stage).
   ocp::VecX boundary_state;
+  /// Passive joint torques (e.g. a garment's fitted resistance, `predyn walk --garment`): the cost
+  /// and the torque limits then see the muscles' share τ − τ_p (passive_torque.hpp).
+  std::vector<PassiveJointTorque> passive_torques;
 };
 
 /// Names of the 4 contact points of each foot in the model (right_heel, right_met1, …).
@@ -97,6 +101,7 @@ struct WalkingStageProblem {
   ocp::VariableId forces_between{-1};
   int between_node_points = 0;
   double force_scale = 1.0;          ///< newtons per unit of the force variables (body weight)
+  std::vector<PassiveJointTorque> passive_torques;  ///< the spec's, for the report and the replay
   ocp::VariableId torque_bound;      ///< the epigraph variable z
   std::vector<int> contact_points;   ///< model point indices in force order (contact mode)
   double duration = 0.0;
