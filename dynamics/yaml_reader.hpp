@@ -11,6 +11,8 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <sstream>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,15 @@ class YamlReader {
                          bool allow_infinite) const;
   /// A string or a list of strings.
   std::vector<std::string> strings(const YAML::Node& n, const std::string& what) const;
+  /// Reads and parses the reader's file; a file that cannot be read says so, naming `what`
+  /// ("walking stage file").
+  YAML::Node parse_file(const std::string& what) const {
+    std::ifstream in(file_);
+    if (!in) throw InputError(file_, 0, 0, "cannot open the " + what + " for reading");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return parse_document(ss.str());
+  }
   /// Parses YAML text; a syntax error becomes an InputError at its position.
   YAML::Node parse_document(const std::string& text) const {
     try {

@@ -12,11 +12,7 @@ namespace predyn {
 
 std::vector<PassiveJointTorque> load_passive_torques(const std::string& path, const Model& model) {
   YamlReader r(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the passive-torque file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const YAML::Node root = r.parse_document(ss.str());
+  const YAML::Node root = r.parse_file("passive-torque file");
   if (!root.IsMap()) throw InputError(path, 1, 1, "expected a mapping with 'laws'");
   r.allow_keys(root, {"name", "description", "source", "laws"}, "passive torques");
   const YAML::Node laws = r.require(root, "laws", "passive torques");

@@ -69,14 +69,6 @@ struct StageSpline {
   double shift_x = 0.0, t0 = 0.0;
 };
 
-struct Replay {
-  double deviation = 0.0;  ///< rad (or m), worst over the intervals; +∞ when an integration failed
-  std::string status = "ok", worst;
-  double max_force_change = 0.0;  ///< N, largest |F − F_lin| of a point
-  std::string force_change_worst;
-  double max_unbalanced = 0.0;    ///< N or N m, largest virtual-joint generalized force left unbalanced
-  std::string unbalanced_worst;
-};
 
 /// Forward-dynamics replay of a contact-mode motion: from each node's state, integrate
 /// M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized state there.
@@ -95,12 +87,13 @@ struct Replay {
 /// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
 /// interval (measured: τ linear between the 10× samples with F = F_lin gave 4.9 rad, τ exact with
 /// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced).
-Replay replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
+ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
                              const std::vector<StageSpline>& splines, double friction) {
   const int n = model.nq, S = static_cast<int>(tr.time.size());
   const int nc = static_cast<int>(tr.contact_points.size());
   const int tx = model.joint_index("pelvis_tx");
-  Replay out;
+  ReplayReport out;
+  out.deviation = 0.0;
   Data d(model), ds(model);
   std::vector<ExternalPointForce> pushing;
   std::vector<ContactForceDistribution::Contact> contacts;
@@ -406,14 +399,7 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
       ts += sn.stage.duration;
     }
     splines.push_back({&sf.stage, &sf.result.x, 0.0, ts});
-    const Replay r = replay_node_intervals(model, tr, spi, splines, g.friction);
-    v.max_replay_deviation = r.deviation;
-    v.replay_status = r.status;
-    v.replay_worst = r.worst;
-    v.max_replay_force_change = r.max_force_change;
-    v.replay_force_change_worst = r.force_change_worst;
-    v.max_replay_unbalanced = r.max_unbalanced;
-    v.replay_unbalanced_worst = r.unbalanced_worst;
+    v.replay = replay_node_intervals(model, tr, spi, splines, g.friction);
   }
 
   out.success = solvers::succeeded(si.result.status) && solvers::succeeded(sn.result.status) &&

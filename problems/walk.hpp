@@ -35,6 +35,20 @@ struct SolvedStage {
   double warm_start_seconds = 0.0;
 };
 
+/// The forward-dynamics replay node to node (contact mode; see solve_walk). Its forces are the
+/// friction-pyramid forces nearest to the linear interpolant of the force samples that balance the
+/// virtual joints on the spline motion at every instant.
+struct ReplayReport {
+  double deviation = -1.0;        ///< rad (or m), worst over the intervals; +∞ when an integration failed
+  std::string status = "ok", worst;  ///< worst: joint and interval start
+  double max_force_change = 0.0;  ///< N, largest change of a point's force from the interpolant
+  std::string force_change_worst;
+  /// N or N m: the largest virtual-joint generalized force that no force inside the friction
+  /// pyramids balances (0 when the motion is dynamically consistent between the nodes)
+  double max_unbalanced = 0.0;
+  std::string unbalanced_worst;
+};
+
 /// Worst values over the composed motion, on the nodes (from the solver) and between them.
 struct WalkVerification {
   double max_node_violation = 0.0;     ///< max over stages of the solver's max violation
@@ -46,18 +60,7 @@ struct WalkVerification {
   double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
   std::string zmp_worst;               ///< when, where, and the vertical ground force there
   double max_junction_jump_q = 0.0, max_junction_jump_qd = 0.0;  ///< stage junctions
-  /// Forward-dynamics replay node to node (contact mode; see solve_walk): rad, −1 not run. Its forces
-  /// are the friction-pyramid forces nearest to the linear interpolant of the force samples that
-  /// balance the virtual joints on the spline motion at every instant.
-  double max_replay_deviation = -1.0;
-  std::string replay_status;
-  std::string replay_worst;            ///< joint and interval start of the worst replay deviation
-  double max_replay_force_change = 0.0;   ///< N, largest change of a point's force from the interpolant
-  std::string replay_force_change_worst;
-  /// N or N m: the largest virtual-joint generalized force that no force inside the friction
-  /// pyramids balances (0 when the motion is dynamically consistent between the nodes)
-  double max_replay_unbalanced = 0.0;
-  std::string replay_unbalanced_worst;
+  ReplayReport replay;                 ///< contact mode (deviation −1: not run)
 };
 
 struct WalkResult {

@@ -94,7 +94,7 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
   check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
   if (req.normal.mode == WalkingMode::Contact) {
-    check(v.max_replay_deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay_worst));
+    check(v.replay.deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay.worst));
   }
 
   // steady walking: the gait measures come from the repeated normal strides when there are any
@@ -137,13 +137,13 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        {"zmp_worst", v.zmp_worst},
                        {"max_junction_jump_q", v.max_junction_jump_q},
                        {"max_junction_jump_qd", v.max_junction_jump_qd},
-                       {"max_replay_deviation_rad", v.max_replay_deviation},
-                       {"replay_status", v.replay_status},
-                       {"replay_worst", v.replay_worst},
-                       {"max_replay_force_change_n", v.max_replay_force_change},
-                       {"replay_force_change_worst", v.replay_force_change_worst},
-                       {"max_replay_unbalanced", v.max_replay_unbalanced},
-                       {"replay_unbalanced_worst", v.replay_unbalanced_worst}};
+                       {"max_replay_deviation_rad", v.replay.deviation},
+                       {"replay_status", v.replay.status},
+                       {"replay_worst", v.replay.worst},
+                       {"max_replay_force_change_n", v.replay.max_force_change},
+                       {"replay_force_change_worst", v.replay.force_change_worst},
+                       {"max_replay_unbalanced", v.replay.max_unbalanced},
+                       {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
   j["gait"] = to_json(gait);
   try {
     fs::create_directories(opt.out_dir);
@@ -167,12 +167,12 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
       "junction jumps q {:.1e} qd {:.1e}\n",
       v.max_penetration, v.max_stance_slip, v.max_joint_limit_violation, v.max_zmp_outside, v.max_junction_jump_q,
       v.max_junction_jump_qd);
-  if (v.max_replay_deviation >= 0)
+  if (v.replay.deviation >= 0)
     out << fmt::format(
         "  forward-dynamics replay: deviation {:.2e} ({}); forces within {:.1f} N of the interpolated samples ({}), "
         "unbalanced virtual-joint force {:.2e} ({})\n",
-        v.max_replay_deviation, v.replay_worst, v.max_replay_force_change, v.replay_force_change_worst,
-        v.max_replay_unbalanced, v.replay_unbalanced_worst);
+        v.replay.deviation, v.replay.worst, v.replay.max_force_change, v.replay.force_change_worst,
+        v.replay.max_unbalanced, v.replay.unbalanced_worst);
   out << format_gait_summary(gait);
   out << fmt::format("results in {}/ (solution.csv, summary.json, walk.mot)\n", opt.out_dir);
   for (const std::string& f : failures) err << "predyn: " << f << "\n";

@@ -17,11 +17,7 @@ namespace predyn {
 
 WalkingStageFile load_walking_stage_file(const std::string& path) {
   YamlReader r(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the walking stage file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const YAML::Node root = r.parse_document(ss.str());
+  const YAML::Node root = r.parse_file("walking stage file");
   if (!root.IsMap()) throw InputError(path, 1, 1, "expected a mapping with 'stage', 'model' and 'gait'");
   r.allow_keys(root, {"name", "description", "stage", "model", "dynamics", "upper_body", "gait", "transcription", "cost",
                 "solver"},
