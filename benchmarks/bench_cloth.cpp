@@ -1,8 +1,10 @@
 // The arm–sleeve study 0 → 57° on a mesh of ≥ 2,000 nodes (problems/cloth/sleeve_fine.yaml), run
 // once per repetition; counters: time per step, Newton iterations per step, and the share of the
-// CHOLMOD numeric factorization and of the assembly in the run time.
+// CHOLMOD numeric factorization and of the assembly in the run time, and the process CPU time (the
+// machine is shared: wall time depends on the other jobs' load).
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <iostream>
 #include <sstream>
 
@@ -13,11 +15,15 @@ namespace {
 void BM_SleeveStudy(benchmark::State& state) {
   const predyn::ClothScenario sc = predyn::load_cloth_scenario(PREDYN_CLOTH_DIR "/sleeve_fine.yaml");
   predyn::ClothRunResult res;
+  double cpu = 0.0;
   for (auto _ : state) {
+    const std::clock_t c0 = std::clock();
     std::ostringstream sink;
     res = predyn::simulate_cloth(sc, "", true, sink);
+    cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     if (!res.converged) state.SkipWithError(res.message.c_str());
   }
+  state.counters["cpu_seconds"] = cpu;
   state.counters["nodes"] = sc.model.mesh.num_nodes();
   state.counters["steps"] = res.steps_done;
   state.counters["s_per_step"] = res.seconds / std::max(1, res.steps_done);

@@ -36,6 +36,8 @@ set_source_files_properties(hand_io.cpp PROPERTIES COMPILE_DEFINITIONS
 
 # Garments on ellipsoid bodies (issue 7): `predyn cloth FILE --out DIR`.
 target_sources(predyn_problems PRIVATE cloth_file.cpp cloth_command.cpp)
+# Pants on walking legs (issue 7): a body-model wearer and the pants mesh (problems/cloth_pants.hpp).
+target_sources(predyn_problems PRIVATE cloth_pants.cpp)
 target_link_libraries(predyn_problems PUBLIC predyn_cloth)
 
 # Muscle action lines (issue 6): `predyn muscles --model M --muscles F --motion CSV --out DIR`.

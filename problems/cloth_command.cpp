@@ -114,6 +114,11 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
   const cloth::BodyMotion* torque_motion = nullptr;
   for (const auto& m : model.motions)
     if (m.body == sc.torque_body) torque_motion = &m;
+  // a wearer's joint angle when the file names one (pants on walking legs), else the torque body's rotation
+  cloth::BodyMotion joint_angle;
+  joint_angle.times = sc.angle_times;
+  for (double a : sc.angle_samples_deg) joint_angle.angles.push_back(a * std::numbers::pi / 180.0);
+  if (!joint_angle.times.empty()) torque_motion = &joint_angle;
   auto angle_deg = [&](double t) { return torque_motion ? torque_motion->angle_at(t) * 180.0 / std::numbers::pi : 0.0; };
   auto slide_coordinate = [&](double t) {
     if (sc.slide_body < 0) return 0.0;
@@ -166,7 +171,11 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
     write_file_atomically((fs::path(out_dir) / "summary.json").string(), j.dump(2) + "\n");
   };
   auto record = [&](int step, const char* phase, const cloth::StepReport& rep, double seconds) {
-    const double torque = sc.torque_body >= 0 ? sim.resisting_torque(sc.torque_body, sc.torque_point, sc.torque_axis) : 0.0;
+    const cloth::RigidPose axis_pose = sc.torque_in_body_frame && sc.torque_body >= 0 ? sim.body_pose(sc.torque_body, rep.time)
+                                                                                      : cloth::RigidPose{};
+    const double torque = sc.torque_body >= 0 ? sim.resisting_torque(sc.torque_body, axis_pose.apply(sc.torque_point),
+                                                                     axis_pose.rotation * sc.torque_axis)
+                                              : 0.0;
     const double ang = angle_deg(rep.time);
     const double slide = slide_coordinate(rep.time) - slide0;
     res.newton_iterations += rep.newton_iterations;

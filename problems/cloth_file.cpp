@@ -6,9 +6,11 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "dynamics/yaml_reader.hpp"
+#include "problems/cloth_pants.hpp"
 
 namespace predyn {
 
@@ -151,7 +153,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   const YamlReader r(path);
   const YAML::Node root = r.parse_document(ss.str());
   r.allow_keys(root, {"name", "material", "garment", "bodies", "motion", "boundary", "gravity", "contact", "simulation",
-                      "output"},
+                      "output", "wearer"},
                "garment file");
   ClothScenario sc;
   sc.file = path;
@@ -176,11 +178,24 @@ ClothScenario load_cloth_scenario(const std::string& path) {
       r.fail(m, e.what());
     }
   }
-  model.mesh = read_garment(r, r.require(root, "garment", "garment file"));
+  // pants on a wearer (problems/cloth_pants.hpp): the body model's ellipsoids first, the pants around them
+  std::optional<Wearer> wearer;
+  if (YamlReader::present(root["wearer"])) {
+    wearer = read_wearer(r, root["wearer"], path);
+    add_wearer_bodies(*wearer, model);
+  }
+  const YAML::Node garment_node = r.require(root, "garment", "garment file");
+  if (garment_node.IsMap() && YamlReader::present(garment_node["pants"])) {
+    if (garment_node.size() != 1) r.fail(garment_node, "garment: expected exactly one of tube, sheet, mesh, pants");
+    model.mesh = read_pants_garment(r, garment_node["pants"], model.bodies);
+  } else {
+    model.mesh = read_garment(r, garment_node);
+  }
   const int n = model.mesh.num_nodes();
 
   // ---- bodies ----
-  const YAML::Node bodies = r.require(root, "bodies", "garment file");
+  const YAML::Node bodies = wearer && !YamlReader::present(root["bodies"]) ? YAML::Load("[]")
+                                                                            : r.require(root, "bodies", "garment file");
   if (!bodies.IsSequence()) r.fail(bodies, "bodies: expected a list of ellipsoids");
   for (std::size_t k = 0; k < bodies.size(); ++k) {
     const YAML::Node b = bodies[k];
@@ -234,7 +249,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   model.applied_forces = cloth::Mat3X::Zero(3, n);
   if (YamlReader::present(root["boundary"])) {
     const YAML::Node bc = root["boundary"];
-    r.allow_keys(bc, {"fixed", "attached", "pulled", "load"}, "boundary");
+    r.allow_keys(bc, {"fixed", "attached", "pulled", "load", "in_plane"}, "boundary");
     auto each = [&](const char* key, auto&& fn) {
       const YAML::Node list = bc[key];
       if (!YamlReader::present(list)) return;
@@ -246,6 +261,16 @@ ClothScenario load_cloth_scenario(const std::string& path) {
       const YAML::Node pl = r.require(e, "plane", where);
       for (int i : select(r, pl, model.mesh, read_plane(r, pl, where + ".plane"), where))
         model.constraints[i].rule = cloth::NodeRule::fixed;
+    });
+    // a seam that holds the nodes on their plane (along its normal) and lets them move across it
+    each("in_plane", [&](const YAML::Node& e, const std::string& where) {
+      r.allow_keys(e, {"plane"}, where);
+      const YAML::Node pl = r.require(e, "plane", where);
+      const NodePlane plane = read_plane(r, pl, where + ".plane");
+      for (int i : select(r, pl, model.mesh, plane, where)) {
+        model.constraints[i].rule = cloth::NodeRule::in_plane;
+        model.constraints[i].normal = plane.normal;
+      }
     });
     each("attached", [&](const YAML::Node& e, const std::string& where) {
       r.allow_keys(e, {"plane", "body"}, where);
@@ -293,7 +318,9 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   {
     const YAML::Node s = r.require(root, "simulation", "garment file");
     r.allow_keys(s, {"duration", "steps", "settle_steps", "integration", "force_tolerance", "max_newton_iterations",
-                     "lag_iterations", "step_halvings", "max_step_length", "factorization"},
+                     "lag_iterations", "step_halvings", "max_step_length", "factorization", "membrane_hessian",
+                     "early_lag_tolerance_factor", "step_expansion", "project_predictor", "krylov_iterations",
+                     "krylov_tolerance", "carry_distance"},
                  "simulation");
     sc.duration = positive(r, r.require(s, "duration", "simulation"), "simulation.duration");
     sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);
@@ -312,11 +339,32 @@ ClothScenario load_cloth_scenario(const std::string& path) {
       else if (k == "supernodal") so.factorization = cloth::Factorization::supernodal;
       else r.fail(s["factorization"], "simulation.factorization: expected auto, simplicial or supernodal, got '" + k + "'");
     }
+    if (YamlReader::present(s["membrane_hessian"])) {
+      const std::string k = r.str(s["membrane_hessian"], "simulation.membrane_hessian");
+      if (k == "tension_only") so.membrane_hessian = cloth::MembraneHessian::tension_only;
+      else if (k == "projected") so.membrane_hessian = cloth::MembraneHessian::projected;
+      else r.fail(s["membrane_hessian"], "simulation.membrane_hessian: expected tension_only or projected, got '" + k + "'");
+    }
+    if (YamlReader::present(s["step_expansion"])) so.step_expansion = r.boolean(s["step_expansion"], "simulation.step_expansion");
+    if (YamlReader::present(s["project_predictor"]))
+      so.project_predictor = r.boolean(s["project_predictor"], "simulation.project_predictor");
+    if (YamlReader::present(s["krylov_iterations"]))
+      so.krylov_iterations = r.integer(s["krylov_iterations"], "simulation.krylov_iterations", 0, 10000);
+    if (YamlReader::present(s["krylov_tolerance"])) {
+      so.krylov_tolerance = positive(r, s["krylov_tolerance"], "simulation.krylov_tolerance");
+      if (!(so.krylov_tolerance < 1.0)) r.fail(s["krylov_tolerance"], "simulation.krylov_tolerance: expected a value in (0, 1)");
+    }
+    if (YamlReader::present(s["early_lag_tolerance_factor"])) {
+      so.early_lag_tolerance_factor = r.number(s["early_lag_tolerance_factor"], "simulation.early_lag_tolerance_factor");
+      if (!(so.early_lag_tolerance_factor >= 1.0))
+        r.fail(s["early_lag_tolerance_factor"], "simulation.early_lag_tolerance_factor: expected a factor >= 1");
+    }
     if (YamlReader::present(s["force_tolerance"])) so.force_tolerance = positive(r, s["force_tolerance"], "simulation.force_tolerance");
     if (YamlReader::present(s["max_newton_iterations"]))
       so.max_newton_iterations = r.integer(s["max_newton_iterations"], "simulation.max_newton_iterations", 1, 100000);
     if (YamlReader::present(s["lag_iterations"])) so.max_lag_iterations = r.integer(s["lag_iterations"], "simulation.lag_iterations", 1, 100);
     if (YamlReader::present(s["max_step_length"])) so.max_step_length = positive(r, s["max_step_length"], "simulation.max_step_length");
+    if (YamlReader::present(s["carry_distance"])) so.carry_distance = positive(r, s["carry_distance"], "simulation.carry_distance");
     if (YamlReader::present(s["step_halvings"])) so.max_step_halvings = r.integer(s["step_halvings"], "simulation.step_halvings", 0, 20);
   }
 
@@ -326,10 +374,25 @@ ClothScenario load_cloth_scenario(const std::string& path) {
     r.allow_keys(o, {"torque", "slide", "frames_every", "snapshots_deg"}, "output");
     if (YamlReader::present(o["torque"])) {
       const YAML::Node t = o["torque"];
-      r.allow_keys(t, {"body", "point", "axis"}, "output.torque");
+      r.allow_keys(t, {"body", "point", "axis", "joint"}, "output.torque");
       sc.torque_body = body_index(r, r.require(t, "body", "output.torque"), model.bodies, "output.torque.body");
-      sc.torque_point = vec3(r, r.require(t, "point", "output.torque"), "output.torque.point");
-      sc.torque_axis = unit(r, r.require(t, "axis", "output.torque"), "output.torque.axis");
+      if (YamlReader::present(t["joint"])) {  // a wearer's joint axis, carried by the torque body
+        if (!wearer) r.fail(t["joint"], "output.torque.joint: needs a wearer section");
+        Vec3 point, axis;
+        const std::string jn = r.str(t["joint"], "output.torque.joint");
+        const int j = wearer_joint(*wearer, jn, point, axis);
+        if (j < 0) r.fail(t["joint"], fmt::format("output.torque.joint: the wearer's model has no joint '{}'", jn));
+        const cloth::RigidPose& ref = model.bodies[sc.torque_body].reference;
+        sc.torque_point = ref.apply_inverse(point);
+        sc.torque_axis = ref.rotation.transpose() * axis;
+        sc.torque_in_body_frame = true;
+        sc.angle_times = wearer->motion.time;
+        for (Eigen::Index k = 0; k < wearer->motion.q.rows(); ++k)
+          sc.angle_samples_deg.push_back(wearer->motion.q(k, j) * 180.0 / std::numbers::pi);
+      } else {
+        sc.torque_point = vec3(r, r.require(t, "point", "output.torque"), "output.torque.point");
+        sc.torque_axis = unit(r, r.require(t, "axis", "output.torque"), "output.torque.axis");
+      }
     }
     if (YamlReader::present(o["slide"])) {
       const YAML::Node t = o["slide"];

@@ -28,6 +28,11 @@ struct ClothScenario {
   // reporting
   int torque_body = -1;
   Eigen::Vector3d torque_point = Eigen::Vector3d::Zero(), torque_axis = Eigen::Vector3d::UnitZ();
+  /// torque_point / torque_axis are in the torque body's frame and move with it (a wearer's joint axis)
+  bool torque_in_body_frame = false;
+  /// the angle reported per step, sampled over time (a wearer's joint, degrees); empty: the rotation
+  /// angle of the torque body's motion
+  std::vector<double> angle_times, angle_samples_deg;
   int slide_body = -1;                ///< body along whose first axis the tracked nodes' sliding is measured
   std::vector<int> slide_nodes;
   int frames_every = 1;

@@ -344,7 +344,7 @@ namespace {
 /// A band of width w over a fixed horizontal cylinder (radius R, axis z; a long ellipsoid), half
 /// wrapped (θ = π): the left leg carries a hanging load T₁, the right end is pulled down at constant
 /// speed so that the band slides over the cylinder. Returns the pulling force T₂ at the last step.
-double capstan_pull(double mu, double t1) {
+double capstan_pull(double mu, double t1, bool fast_options = false, StepReport* totals = nullptr) {
   const double radius = 0.05, leg = 0.08, width = 0.02;
   const double arc = std::numbers::pi * radius, total = 2 * leg + arc;
   const int cells_along = 70, cells_across = 2;
@@ -383,9 +383,20 @@ double capstan_pull(double mu, double t1) {
   model.contact.slip_smoothing = 1e-4;
   model.solver.force_tolerance = 1e-7;  // N, on end loads of 1 N (1e-8 is at round-off in -O1 builds)
   model.solver.max_lag_iterations = 8;
+  if (fast_options) {
+    model.solver.krylov_iterations = 30;
+    model.solver.early_lag_tolerance_factor = 30;
+    model.solver.step_expansion = true;
+    model.solver.project_predictor = true;
+  }
   ClothSimulator sim(model);
-  sim.step_to(0.0);  // equilibrium under the load with the right end held
-  for (int k = 1; k <= 8; ++k) sim.step_to(0.5 * k);
+  StepReport sum;
+  for (int k = 0; k <= 8; ++k) {  // k = 0: equilibrium under the load with the right end held
+    const StepReport r = sim.step_to(0.5 * k);
+    sum.newton_iterations += r.newton_iterations;
+    sum.factorizations += r.factorizations;
+  }
+  if (totals) *totals = sum;
   const Mat3X r = sim.reactions();
   double t2 = 0;
   for (int j = 0; j <= cells_across; ++j) t2 -= r(1, j * nu + cells_along);  // the support pulls down
@@ -462,6 +473,114 @@ TEST(ClothSimulator, SupernodalAndSimplicialFactorizationsGiveTheSameDrape) {
   EXPECT_GT(supernodal.factorizations, 0);
 }
 
+// The projected membrane Hessian (full geometric stiffness, negative eigenvalues clamped) is the
+// eigen-clamp of the true Hessian — computed independently here from the library checker's
+// central differences of the analytic gradient — both in tension and under compression.
+TEST(ClothMembrane, ProjectedHessianIsTheClampedTrueHessian) {
+  const FabricMaterial mat = orthotropic();
+  const Eigen::Matrix3d q = mat.plane_stress_stiffness();
+  Eigen::Matrix<double, 2, 3> uv;
+  uv << 0.0, 0.02, 0.005, 0.0, 0.003, 0.018;
+  const MembraneElement el = make_membrane_element(uv);
+  DifferentiableFunction gradient{"membrane gradient", 9, 9, {}, {}, {}, {}};
+  gradient.value = [&](const VecX& x, VecX& f) {
+    Vec9 g;
+    membrane_energy(el, q, mat.thickness, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), &g, nullptr);
+    f = g;
+  };
+  gradient.jacobian = [&](const VecX& x, MatX& j) {
+    Mat9 h;
+    membrane_energy(el, q, mat.thickness, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), nullptr, &h,
+                    MembraneHessian::projected);
+    j = h;
+  };
+  VecX tension(9), compression(9);
+  tension << 0.0, 0.0, 0.0, 0.0235, 0.001, 0.0005, 0.006, 0.0035, 0.021;
+  compression << 0.0, 0.0, 0.0, 0.012, 0.0, 0.004, 0.003, 0.002, 0.009;
+  const auto r = check_derivatives(gradient, tension);  // exact (PSD) in tension
+  EXPECT_TRUE(r[0].passed()) << format_reports(r);
+  const MatX fd = finite_difference_jacobian(gradient, compression);
+  Eigen::SelfAdjointEigenSolver<Mat9> es(Mat9(0.5 * (fd + fd.transpose())));
+  ASSERT_LT(es.eigenvalues().minCoeff(), 0.0);  // the true Hessian is indefinite here
+  const Mat9 clamped = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+  Mat9 h, tension_only;
+  membrane_energy(el, q, mat.thickness, compression.segment<3>(0), compression.segment<3>(3), compression.segment<3>(6),
+                  nullptr, &h, MembraneHessian::projected);
+  membrane_energy(el, q, mat.thickness, compression.segment<3>(0), compression.segment<3>(3), compression.segment<3>(6),
+                  nullptr, &tension_only);
+  EXPECT_LT((h - clamped).norm(), 1e-5 * clamped.norm());
+  EXPECT_GT((tension_only - clamped).norm(), 1e-2 * clamped.norm());  // a different matrix: the test can fail
+}
+
+namespace {
+
+/// A small sleeve on the study's two arm ellipsoids (elbow at the origin, gravity −y), its
+/// shoulder ring (x = −0.3) clamped or held on its plane only.
+ClothModel small_sleeve(NodeRule shoulder) {
+  ClothModel model;
+  const int around = 12, rings = 8;
+  model.mesh = make_tube(Vec3(-0.3, 0, 0), Vec3::UnitX(), Vec3::UnitY(), 0.06, 0.5, around, rings);
+  model.bodies.push_back({"upper_arm", Vec3(0.1485, 0.050, 0.050), RigidPose{Eigen::Matrix3d::Identity(), Vec3(-0.1335, 0, 0)}});
+  model.bodies.push_back({"forearm", Vec3(0.1420, 0.043, 0.040), RigidPose{Eigen::Matrix3d::Identity(), Vec3(0.1270, 0, 0)}});
+  model.gravity = Vec3(0, -9.81, 0);
+  model.constraints.assign(model.mesh.num_nodes(), NodeConstraint{});
+  for (int i = 0; i < around; ++i) {
+    model.constraints[tube_node(around, 0, i)].rule = shoulder;
+    model.constraints[tube_node(around, 0, i)].normal = Vec3::UnitX();
+  }
+  model.contact.friction = 0.5;
+  model.solver.force_tolerance = 1e-6;
+  model.solver.max_step_length = 0.005;
+  model.solver.max_newton_iterations = 200;
+  return model;
+}
+
+}  // namespace
+
+// The shoulder seam held on its plane: the ring keeps its axial position but drops, and gravity
+// lays the sleeve on the arm; a clamped ring holds the whole sleeve off the arm (nothing touches).
+// Closed-form check: the seam acts along x only, so at rest the bodies carry the whole weight.
+TEST(ClothSimulator, InPlaneShoulderSeamLetsTheSleeveRestOnTheArm) {
+  const int around = 12;
+  ClothSimulator held(small_sleeve(NodeRule::in_plane)), clamped(small_sleeve(NodeRule::fixed));
+  StepReport rh, rc;
+  for (int k = 0; k < 12; ++k) rc = clamped.step_to(0.0);
+  for (int k = 0; k < 40; ++k) rh = held.step_to(0.0);
+  const double weight = held.nodal_area().sum() * FabricMaterial{}.areal_density() * 9.81;
+  EXPECT_LT(rc.normal_force.y(), 0.1 * weight);
+  EXPECT_GT(rh.contact_nodes, 5);
+  EXPECT_GT(rh.normal_force.y(), 0.5 * weight) << "weight " << weight;
+  double ring_drop = 0, axial_shift = 0;
+  for (int i = 0; i < around; ++i) {
+    const int node = tube_node(around, 0, i);
+    const Vec3 d = held.positions().col(node) - held.model().mesh.positions.col(node);
+    ring_drop = std::min(ring_drop, d.y());
+    axial_shift = std::max(axial_shift, std::abs(d.x()));
+  }
+  std::cout << "in-plane seam: " << rh.contact_nodes << " contact nodes, bodies carry " << rh.normal_force.y() / weight
+            << " of the weight, ring drop " << -ring_drop * 1e3 << " mm, axial shift " << axial_shift * 1e3 << " mm\n";
+  EXPECT_LT(ring_drop, -2e-3);
+  EXPECT_LT(axial_shift, 1e-6);
+  // vertical balance at rest: the seam holds along x only, so the bodies carry the whole weight
+  EXPECT_NEAR((rh.normal_force + rh.friction_force).y(), weight, 1e-2 * weight);
+}
+
+// The solver options that change the Newton path, not the answer — CG preconditioned with a stale
+// factor (krylov_iterations), loose early lag passes, step expansion, the projected predictor —
+// on the capstan band (a unique steady sliding state with a closed form): the same pull within
+// 0.1 %, the capstan law within 5 %, and the Krylov path factorizes less. (A drape is no test here:
+// a sheet draped over a tilting body has several equilibria and different paths find different ones.)
+TEST(ClothFriction, KrylovAndPredictorOptionsKeepTheCapstanLaw) {
+  const double mu = 0.4, t1 = 1.0;
+  StepReport plain, fast;
+  const double t2_plain = capstan_pull(mu, t1, false, &plain), t2_fast = capstan_pull(mu, t1, true, &fast);
+  std::cout << "capstan mu 0.4: chord " << plain.newton_iterations << " iterations / " << plain.factorizations
+            << " factorizations, options " << fast.newton_iterations << " / " << fast.factorizations << "\n";
+  EXPECT_NEAR(t2_fast / t2_plain, 1.0, 1e-3);
+  EXPECT_NEAR(t2_fast / t1 / std::exp(mu * std::numbers::pi), 1.0, 0.05);
+  EXPECT_LT(fast.factorizations, plain.factorizations);
+}
+
 // ---- garment files: bad input names the item, with file:line:column ----
 #include <filesystem>
 #include <fstream>
@@ -521,6 +640,10 @@ TEST(ClothFile, BadInputNamesTheItemAndItsPosition) {
   EXPECT_NE(e.find("semi_axes must be positive"), std::string::npos) << e;
   e = error_of("factorization", "  integration: quasi_static", "  integration: quasi_static\n  factorization: dense");
   EXPECT_NE(e.find("simulation.factorization: expected auto, simplicial or supernodal, got 'dense'"), std::string::npos) << e;
+  e = error_of("krylov", "  step_expansion: true", "  krylov_tolerance: 2\n  step_expansion: true");
+  EXPECT_NE(e.find("simulation.krylov_tolerance: expected a value in (0, 1)"), std::string::npos) << e;
+  e = error_of("membrane_hessian", "  project_predictor: true", "  membrane_hessian: exact");
+  EXPECT_NE(e.find("simulation.membrane_hessian: expected tension_only or projected, got 'exact'"), std::string::npos) << e;
   e = error_of("unknown_body", "{body: forearm, point", "{body: hand, point");
   EXPECT_NE(e.find("unknown body 'hand'"), std::string::npos) << e;
   e = error_of("empty_plane", "point: [-0.30, 0, 0], normal", "point: [-0.31, 0, 0], normal");

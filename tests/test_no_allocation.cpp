@@ -346,3 +346,64 @@ TEST(NoAllocationContactForces, BalancingGroundForcesAllocateNothing) {
   solve();
   EXPECT_EQ(allocations_of(solve), 0);
 }
+
+// ---- garments (issue 7): the Krylov path (CG on a stale factor), step expansion, the projected
+// predictor, loose early lag passes and an in-plane seam ----
+TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNothing) {
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  using namespace predyn::cloth;
+  ClothModel model;
+  model.mesh = make_sheet(Vec3(-0.05, -0.05, 0.0505), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 6, 6);
+  model.bodies.push_back({"ball", Vec3(0.1, 0.08, 0.05), RigidPose{}});
+  model.motions.push_back({0, Vec3::Zero(), Vec3::UnitX(), {0.0, 1.0}, {0.0, 0.2}});
+  model.contact.friction = 0.4;
+  model.constraints.assign(model.mesh.num_nodes(), NodeConstraint{});
+  model.constraints[0].rule = NodeRule::in_plane;
+  model.constraints[0].normal = Vec3::UnitZ();
+  model.solver.krylov_iterations = 30;
+  model.solver.early_lag_tolerance_factor = 30;
+  model.solver.step_expansion = true;
+  model.solver.project_predictor = true;
+  ClothSimulator sim(model);
+  sim.step_to(0.05);
+  sim.step_to(0.1);
+  StepReport rep;
+  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(rep.newton_iterations, 0);
+  EXPECT_GT(rep.contact_nodes, 0);
+}
+
+// ---- garments (issue 7, pants on walking legs): bodies moved by sampled rigid poses (slerp between
+// FK samples), an attached belt ring and the carry-with-the-nearest-limb predictor ----
+TEST(NoAllocationCloth, SampledPoseMotionAndCarryPredictorAllocateNothing) {
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  using namespace predyn::cloth;
+  ClothModel model;
+  model.mesh = make_sheet(Vec3(-0.05, -0.05, 0.0505), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 6, 6);
+  model.bodies.push_back({"limb", Vec3(0.1, 0.08, 0.05), RigidPose{}});
+  SampledBodyMotion m;
+  m.body = 0;
+  for (int k = 0; k <= 10; ++k) {
+    RigidPose p;
+    p.rotation = Eigen::AngleAxisd(0.02 * k, Vec3::UnitX()).toRotationMatrix();
+    p.translation = Vec3(0.001 * k, 0, 0);
+    m.times.push_back(0.1 * k);
+    m.poses.push_back(p);
+  }
+  model.sampled_motions.push_back(m);
+  model.constraints.assign(model.mesh.num_nodes(), NodeConstraint{});
+  model.constraints[0].rule = NodeRule::attached;  // a belt node
+  model.constraints[0].body = 0;
+  model.contact.friction = 0.4;
+  model.solver.carry_distance = 0.02;
+  ClothSimulator sim(model);
+  sim.step_to(0.05);
+  sim.step_to(0.1);
+  StepReport rep;
+  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(rep.newton_iterations, 0);
+  EXPECT_GT(rep.contact_nodes, 0);
+  EXPECT_EQ(allocations_of([&] { (void)m.pose_at(0.37); }), 0);
+}

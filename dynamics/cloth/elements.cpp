@@ -55,7 +55,7 @@ Eigen::Vector3d green_strain(const Mat32& F) {
 }
 
 double membrane_energy(const MembraneElement& e, const Eigen::Matrix3d& q, double thickness, const Vec3& x0,
-                       const Vec3& x1, const Vec3& x2, Vec9* gradient, Mat9* hessian) {
+                       const Vec3& x1, const Vec3& x2, Vec9* gradient, Mat9* hessian, MembraneHessian kind) {
   const Mat32 F = deformation_gradient(e, x0, x1, x2);
   const Eigen::Vector3d eps = green_strain(F);
   const Eigen::Vector3d s = q * eps;  // [S11, S22, S12]
@@ -79,6 +79,15 @@ double membrane_energy(const MembraneElement& e, const Eigen::Matrix3d& q, doubl
       B.block<1, 3>(2, 3 * a) = g(0, a) * f1.transpose() + g(1, a) * f0.transpose();
     }
     *hessian = vol * B.transpose() * q * B;
+    if (kind == MembraneHessian::projected) {
+      // exact Hessian (geometric stiffness with the full S), negative eigenvalues clamped to 0
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c) hessian->block<3, 3>(3 * a, 3 * c).diagonal().array() += vol * g.col(a).dot(S * g.col(c));
+      Eigen::SelfAdjointEigenSolver<Mat9> es9(*hessian);
+      if (es9.eigenvalues()[0] < 0.0)
+        *hessian = es9.eigenvectors() * es9.eigenvalues().cwiseMax(0.0).asDiagonal() * es9.eigenvectors().transpose();
+      return energy;
+    }
     // geometric stiffness with the tensile part of S only (PSD)
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
     es.computeDirect(S);

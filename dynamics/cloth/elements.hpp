@@ -48,9 +48,19 @@ Mat32 deformation_gradient(const MembraneElement& e, const Vec3& x0, const Vec3&
 /// Green strain ε = [E₁₁, E₂₂, 2E₁₂] in the warp/weft axes.
 Eigen::Vector3d green_strain(const Mat32& F);
 
+/// Which positive semi-definite Newton Hessian the membrane element returns.
+///  - tension_only: material part Bᵀ Q B + geometric part with the tensile part S₊ of S (exact in
+///    tension; drops the compressive geometric stiffness entirely).
+///  - projected: the exact element Hessian Bᵀ Q B + (g_aᵀ S g_b) I₃ with the full S, its negative
+///    eigenvalues clamped to zero (9×9 eigen-decomposition per element): equal to the exact Hessian
+///    wherever that is positive semi-definite, so Newton keeps its quadratic rate on compressed,
+///    buckling regions that are still stable.
+enum class MembraneHessian { tension_only, projected };
+
 /// Membrane energy (J); optional gradient (9) and PSD Hessian (9×9). q = material.plane_stress_stiffness().
 double membrane_energy(const MembraneElement& e, const Eigen::Matrix3d& q, double thickness, const Vec3& x0,
-                       const Vec3& x1, const Vec3& x2, Vec9* gradient, Mat9* hessian);
+                       const Vec3& x1, const Vec3& x2, Vec9* gradient, Mat9* hessian,
+                       MembraneHessian kind = MembraneHessian::tension_only);
 
 /// Precomputed rest data of one hinge.
 struct BendingElement {

@@ -1,6 +1,7 @@
 #include "dynamics/cloth/simulator.hpp"
 
 #include <cholmod.h>
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -48,6 +49,19 @@ double BodyMotion::angular_velocity_at(double t) const {
   return (angles[k] - angles[k - 1]) / (times[k] - times[k - 1]);
 }
 
+RigidPose SampledBodyMotion::pose_at(double t) const {
+  if (t <= times.front()) return poses.front();
+  if (t >= times.back()) return poses.back();
+  const auto it = std::upper_bound(times.begin(), times.end(), t);
+  const std::size_t k = static_cast<std::size_t>(it - times.begin());
+  const double w = (t - times[k - 1]) / (times[k] - times[k - 1]);
+  const Eigen::Quaterniond q0(poses[k - 1].rotation), q1(poses[k].rotation);
+  RigidPose p;
+  p.rotation = q0.slerp(w, q1).toRotationMatrix();
+  p.translation = (1 - w) * poses[k - 1].translation + w * poses[k].translation;
+  return p;
+}
+
 void ClothModel::validate() const {
   mesh.validate();
   material.validate();
@@ -67,12 +81,28 @@ void ClothModel::validate() const {
                                                 bodies[m.body].name, k, m.times[k], m.times[k - 1]));
     if (!(m.axis.norm() > 0)) throw std::invalid_argument(fmt::format("motion of '{}': zero axis", bodies[m.body].name));
   }
+  std::vector<char> has_sampled(bodies.size(), 0);
+  for (const auto& m : sampled_motions) {
+    if (m.body < 0 || m.body >= static_cast<int>(bodies.size()))
+      throw std::invalid_argument(fmt::format("sampled motion: body index {} out of range", m.body));
+    if (has_sampled[m.body]) throw std::invalid_argument(fmt::format("sampled motion: body '{}' has two", bodies[m.body].name));
+    has_sampled[m.body] = 1;
+    if (m.times.empty() || m.times.size() != m.poses.size())
+      throw std::invalid_argument(fmt::format("sampled motion of '{}': needs one pose per time (>= 1)", bodies[m.body].name));
+    for (std::size_t k = 1; k < m.times.size(); ++k)
+      if (!(m.times[k] > m.times[k - 1]))
+        throw std::invalid_argument(fmt::format("sampled motion of '{}': times must increase (t[{}] = {} after {})",
+                                                bodies[m.body].name, k, m.times[k], m.times[k - 1]));
+  }
   if (!constraints.empty() && static_cast<int>(constraints.size()) != n)
     throw std::invalid_argument(fmt::format("constraints: {} entries for {} nodes", constraints.size(), n));
   for (int i = 0; i < static_cast<int>(constraints.size()); ++i)
     if (constraints[i].rule == NodeRule::attached &&
         (constraints[i].body < 0 || constraints[i].body >= static_cast<int>(bodies.size())))
       throw std::invalid_argument(fmt::format("node {}: attached to a body index {} out of range", i, constraints[i].body));
+  for (int i = 0; i < static_cast<int>(constraints.size()); ++i)
+    if (constraints[i].rule == NodeRule::in_plane && !(std::abs(constraints[i].normal.norm() - 1.0) < 1e-9))
+      throw std::invalid_argument(fmt::format("node {}: in_plane needs a unit normal, got |n| = {}", i, constraints[i].normal.norm()));
   if (applied_forces.cols() != 0 && applied_forces.cols() != n)
     throw std::invalid_argument(fmt::format("applied forces: {} columns for {} nodes", applied_forces.cols(), n));
   if (!(contact.stiffness_per_area > 0)) throw std::invalid_argument(fmt::format("contact: stiffness must be > 0, got {}", contact.stiffness_per_area));
@@ -111,7 +141,7 @@ struct ClothSimulator::Impl {
   cholmod_dense *rhs = nullptr, *sol = nullptr, *work_y = nullptr, *work_e = nullptr;
   bool analyzed = false;
   // Newton workspace
-  Mat3X gradient, trial, direction;
+  Mat3X gradient, trial, direction, direction_trial;
   // retry backups per halving depth, self-contact grid, per-node flags
   std::vector<Mat3X> backup_x, backup_v;
   std::vector<char> touching;
@@ -120,6 +150,7 @@ struct ClothSimulator::Impl {
   // Levenberg–Marquardt damping λ (N/m per dof) carried between iterations and steps, and the
   // value it starts from once a step needs damping (a small fraction of the membrane stiffness E t)
   double damping = 0.0, damping_floor = 0.0;
+  double seam_stiffness = 0.0;  // N/m, penalty of in_plane nodes
   // timings of the current step
   double t_assembly = 0, t_factor = 0, t_solve = 0;
 
@@ -259,6 +290,59 @@ struct ClothSimulator::Impl {
 
   double* values() { return static_cast<double*>(matrix->x); }
 
+  // ---- stale-factor preconditioned conjugate gradients (SolverOptions::krylov_iterations) ----
+  bool factor_valid = false;  // the factor holds some earlier Hessian (a preconditioner)
+  Eigen::VectorXd cg_x, cg_r, cg_z, cg_p, cg_q;
+
+  /// y = (A + shift I) v on the free dofs, A the assembled upper-triangle matrix (permuted).
+  void multiply(const Eigen::VectorXd& v, double shift, Eigen::VectorXd& y) const {
+    const double* a = static_cast<const double*>(matrix->x);
+    const int dim = static_cast<int>(v.size());
+    y.setZero();
+    for (int j = 0; j < dim; ++j)
+      for (int q = col_ptr[j]; q < col_ptr[j + 1]; ++q) {
+        const int i = row_idx[q];
+        y[i] += a[q] * v[j];
+        if (i != j) y[j] += a[q] * v[i];
+      }
+    if (shift > 0)
+      for (int j = 0; j < dim; ++j) y[j] += shift * v[j] * free_dof[j];
+  }
+  std::vector<double> free_dof;  // 1 for free dofs, 0 for held ones (permuted numbering)
+
+  /// z = M⁻¹ r with the (stale) factor.
+  void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    double* b = static_cast<double*>(rhs->x);
+    std::copy(r.data(), r.data() + r.size(), b);
+    const double* s = solve_in_place(b);
+    std::copy(s, s + r.size(), z.data());
+  }
+
+  /// Solves (A + shift I) x = b (b in cg_r on entry, x into cg_x) to ‖r‖ ≤ η‖b‖ in at most
+  /// `max_iterations`; returns the iterations used, or −1 if it did not get there.
+  int pcg(double shift, double eta, int max_iterations) {
+    cg_x.setZero();
+    const double bnorm = cg_r.norm();
+    if (bnorm == 0.0) return 0;
+    precondition(cg_r, cg_z);
+    cg_p = cg_z;
+    double rz = cg_r.dot(cg_z);
+    for (int k = 1; k <= max_iterations; ++k) {
+      multiply(cg_p, shift, cg_q);
+      const double pq = cg_p.dot(cg_q);
+      if (!(pq > 0)) return -1;
+      const double a = rz / pq;
+      cg_x += a * cg_p;
+      cg_r -= a * cg_q;
+      if (cg_r.norm() <= eta * bnorm) return k;
+      precondition(cg_r, cg_z);
+      const double rz_next = cg_r.dot(cg_z);
+      cg_p = cg_z + (rz_next / rz) * cg_p;
+      rz = rz_next;
+    }
+    return -1;
+  }
+
   template <int D>
   void scatter(const int* slots, const Eigen::Matrix<double, D, D>& h) {
     double* v = values();
@@ -303,7 +387,9 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
   area_ = nodal_areas(mesh);
   mass_ = area_ * model_.material.areal_density();
   m.constrained.assign(n, 0);
-  for (int i = 0; i < n; ++i) m.constrained[i] = model_.constraints[i].rule != NodeRule::free;
+  for (int i = 0; i < n; ++i)
+    m.constrained[i] = model_.constraints[i].rule != NodeRule::free && model_.constraints[i].rule != NodeRule::in_plane;
+  m.seam_stiffness = 1e3 * m.q(0, 0) * model_.material.thickness;
   const Factorization fk = model_.solver.factorization;
   m.build_pattern(mesh, fk == Factorization::automatic    ? CHOLMOD_AUTO
                         : fk == Factorization::supernodal ? CHOLMOD_SUPERNODAL
@@ -327,6 +413,12 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
   m.gradient.resize(3, n);
   m.trial.resize(3, n);
   m.direction.resize(3, n);
+  m.direction_trial.resize(3, n);
+  for (auto* v : {&m.cg_x, &m.cg_r, &m.cg_z, &m.cg_p, &m.cg_q}) v->resize(3 * n);
+  m.free_dof.assign(3 * n, 1.0);
+  for (int i = 0; i < n; ++i)
+    if (m.constrained[i])
+      for (int r = 0; r < 3; ++r) m.free_dof[m.perm_of[3 * i + r]] = 0.0;
   m.cells.resize(n);
   m.touching.assign(n, 0);
   m.backup_x.assign(model_.solver.max_step_halvings + 2, Mat3X::Zero(3, n));
@@ -348,6 +440,8 @@ ClothSimulator::~ClothSimulator() = default;
 
 RigidPose ClothSimulator::body_pose(int b, double t) const {
   const Ellipsoid& body = model_.bodies[b];
+  for (const auto& mo : model_.sampled_motions)
+    if (mo.body == b) return mo.pose_at(t);
   for (const auto& mo : model_.motions)
     if (mo.body == b) return rotation_about(mo.point, mo.axis, mo.angle_at(t)) * body.reference;
   return body.reference;
@@ -358,7 +452,8 @@ namespace {
 /// Π and optionally ∂Π/∂x (3 × n) and the Hessian values (into the CHOLMOD matrix).
 struct Energies {
   double membrane = 0, bending = 0, contact = 0, friction = 0, gravity = 0, inertia = 0;
-  double total() const { return membrane + bending + contact + friction + gravity + inertia; }
+  double restraint = 0;  // in-plane seam penalty
+  double total() const { return membrane + bending + contact + friction + gravity + inertia + restraint; }
 };
 
 }  // namespace
@@ -377,7 +472,7 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
   for (int e = 0; e < mesh.num_triangles(); ++e) {
     const auto& tri = mesh.triangles[e];
     en.membrane += membrane_energy(m.membrane[e], m.q, t, x.col(tri[0]), x.col(tri[1]), x.col(tri[2]),
-                                   g ? &g9 : nullptr, hessian ? &h9 : nullptr);
+                                   g ? &g9 : nullptr, hessian ? &h9 : nullptr, model.solver.membrane_hessian);
     if (g)
       for (int a = 0; a < 3; ++a) g->col(tri[a]) += g9.segment<3>(3 * a);
     if (hessian) m.scatter<9>(&m.membrane_slots[81 * e], h9);
@@ -404,6 +499,13 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
     Vec3 gi = -m.f_ext.col(i);
     en.gravity -= m.f_ext.col(i).dot(xi);
     Eigen::Matrix3d hi = Eigen::Matrix3d::Zero();
+    if (model.constraints[i].rule == NodeRule::in_plane) {  // ½ k ((x − x₀)·n)²
+      const Vec3& nrm = model.constraints[i].normal;
+      const double off = (xi - m.initial.col(i)).dot(nrm);
+      en.restraint += 0.5 * m.seam_stiffness * off * off;
+      gi += m.seam_stiffness * off * nrm;
+      hi += m.seam_stiffness * nrm * nrm.transpose();
+    }
     if (m.inertia_weight > 0 && !m.constrained[i]) {
       const double w = mass[i] * m.inertia_weight;
       const Vec3 d = xi - m.x_hat.col(i);
@@ -530,13 +632,47 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
     if (!m.constrained[i] && dt > 0 &&
         (model_.solver.integration == Integration::backward_euler || !carried_node))
       x_.col(i) += dt * v_.col(i);
+    // loose garments on fast limbs (pants on walking legs): a free node off the bodies but within
+    // carry_distance of one moves with the nearest — a swinging thigh takes its trouser leg along
+    if (model_.solver.carry_distance > 0 && !m.constrained[i] && !carried_node && dt > 0) {
+      int nearest = -1;
+      double best = model_.solver.carry_distance;
+      for (int b = 0; b < m.nb; ++b) {
+        const double d =
+            project_onto_ellipsoid(model_.bodies[b].semi_axes, m.pose_prev[b].apply_inverse(x_prev_.col(i))).distance;
+        if (d < best) {
+          best = d;
+          nearest = b;
+        }
+      }
+      if (nearest >= 0) x_.col(i) = m.anchor.col(i * m.nb + nearest);
+    }
   }
+  // a predicted node that now lies inside a body it was not touching (the forearm rises into
+  // the sleeve) is put back on the body's surface: otherwise its penalty force (κA × the body's
+  // whole increment, ~10 N) dominates the first Newton iterations of every step
+  if (model_.solver.project_predictor)
+    for (int i = 0; i < m.n; ++i) {
+      if (m.constrained[i]) continue;
+      for (int b = 0; b < m.nb; ++b) {
+        if (m.lag_active[i * m.nb + b]) continue;  // touching b already: carried along by it
+        const RigidPose& pose = m.pose_now[b];
+        const SurfaceProjection pr = project_onto_ellipsoid(model_.bodies[b].semi_axes, pose.apply_inverse(x_.col(i)));
+        if (model_.contact.offset - pr.distance > 0)
+          x_.col(i) = pose.apply(pr.closest + model_.contact.offset * pr.normal);
+      }
+    }
   m.t_assembly = m.t_factor = m.t_solve = 0;
   lag_contacts(model_, m, area_, x_);
   int newton_total = 0, lags = 0, factorizations = 0;
   double residual = 0;
   int worst = -1;
-  for (lags = 1; lags <= std::max(1, model_.solver.max_lag_iterations); ++lags) {
+  const int max_lags = std::max(1, model_.solver.max_lag_iterations);
+  bool final_pass = false;  // an early (loose) pass settled λ: one exact pass to finish
+  for (lags = 1; lags <= max_lags + 1; ++lags) {
+    // early lag passes only to a looser tolerance: their λ is provisional
+    const bool exact = final_pass || lags >= max_lags || model_.contact.friction == 0.0;
+    const double tolerance = model_.solver.force_tolerance * (exact ? 1.0 : model_.solver.early_lag_tolerance_factor);
     // ---- Newton with backtracking line search ----
     bool converged = false;
     // Factor reuse (chord steps): the Hessian is re-assembled every iteration but refactorized
@@ -546,6 +682,7 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
     // linearly near the end, where a stale factor does as well.
     bool have_factor = false, last_full_step = false;
     int reuses = 0;
+    bool force_factor = false;  // Krylov mode: the last CG direction failed the line search
     double last_residual = std::numeric_limits<double>::infinity(), fresh_rate = 1.0, factor_damping = 0.0;
     for (int it = 0; it < model_.solver.max_newton_iterations; ++it) {
       auto t0 = Clock::now();
@@ -555,18 +692,36 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
       residual = m.gradient.colwise().lpNorm<Eigen::Infinity>().maxCoeff(&wi);
       worst = static_cast<int>(wi);
       if (trace_) std::fprintf(stderr, "  it %d residual %.3e node %d\n", it, residual, worst);
-      if (residual <= model_.solver.force_tolerance) {
+      if (residual <= tolerance) {
         converged = true;
         break;
       }
       ++newton_total;
       t0 = Clock::now();
+      bool krylov_solved = false;
+      if (model_.solver.krylov_iterations > 0) {
+        // Newton steps solved by CG preconditioned with the factor of an earlier Hessian (kept
+        // across iterations, lag passes and steps): exact-Newton directions for a few
+        // triangular solves each; refactorize only when CG stops converging quickly
+        if (m.factor_valid && !force_factor) {
+          for (int k = 0; k < 3 * m.n; ++k) m.cg_r[m.perm_of[k]] = -m.gradient.data()[k];
+          const int used = m.pcg(m.damping, model_.solver.krylov_tolerance, model_.solver.krylov_iterations);
+          m.t_solve += seconds_since(t0);
+          t0 = Clock::now();
+          if (used >= 0) {
+            for (int k = 0; k < 3 * m.n; ++k) m.direction.data()[k] = m.cg_x[m.perm_of[k]];
+            krylov_solved = true;
+          }
+          if (trace_) std::fprintf(stderr, "  CG %d iterations\n", used);
+        }
+      }
       // reuse while the stale factor contracts the residual about as well as a fresh one did
       // (rate measured on the step right after the last factorization), never a damped factor
       const double rate = residual / last_residual;
       if (reuses == 0 && have_factor) fresh_rate = rate;
-      const bool reuse = have_factor && last_full_step && factor_damping == 0.0 && reuses < 30 && rate < 1.0 &&
-                         rate <= std::max(0.5, 1.05 * fresh_rate);
+      const bool krylov_mode = model_.solver.krylov_iterations > 0;
+      const bool reuse = krylov_solved || (!krylov_mode && have_factor && last_full_step && factor_damping == 0.0 &&
+                                           reuses < 30 && rate < 1.0 && rate <= std::max(0.5, 1.05 * fresh_rate));
       last_residual = residual;
       reuses = reuse ? reuses + 1 : 0;
       // Levenberg–Marquardt damping (H + λI) d = −g: λ grows when the line search has to cut
@@ -584,6 +739,8 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
       if (!reuse) {
         ++factorizations;
         factor_damping = m.damping;
+        m.factor_valid = true;
+        force_factor = false;
       }
       have_factor = true;
       while (!reuse && m.common.status == CHOLMOD_NOT_POSDEF && shift < 1e12) {
@@ -593,10 +750,12 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
       }
       m.t_factor += seconds_since(t0);
       t0 = Clock::now();
-      double* b = static_cast<double*>(m.rhs->x);
-      for (int k = 0; k < 3 * m.n; ++k) b[m.perm_of[k]] = -m.gradient.data()[k];
-      const double* s = m.solve_in_place(b);
-      for (int k = 0; k < 3 * m.n; ++k) m.direction.data()[k] = s[m.perm_of[k]];
+      if (!krylov_solved) {
+        double* b = static_cast<double*>(m.rhs->x);
+        for (int k = 0; k < 3 * m.n; ++k) b[m.perm_of[k]] = -m.gradient.data()[k];
+        const double* s = m.solve_in_place(b);
+        for (int k = 0; k < 3 * m.n; ++k) m.direction.data()[k] = s[m.perm_of[k]];
+      }
       m.t_solve += seconds_since(t0);
       // a Newton step along a nearly free (buckling) mode can be metres long: cap its largest
       // nodal move, which keeps the direction and spares the line search dozens of halvings
@@ -607,11 +766,13 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
       double alpha = 1.0;
       bool accepted = false;
       t0 = Clock::now();
+      double p_accepted = pi;
       for (int ls = 0; ls < 40; ++ls) {
         m.trial = x_ + alpha * m.direction;
         const double pt = evaluate(model_, m, mass_, area_, m.trial, nullptr, false).total();
         if (pt <= pi + 1e-4 * alpha * slope) {
           accepted = true;
+          p_accepted = pt;
           break;
         }
         // at round-off level of Π a full step is accepted (the gradient test decides convergence)
@@ -621,10 +782,29 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
         }
         alpha *= 0.5;
       }
+      // Step expansion: where the sleeve buckles the true Hessian is indefinite and the PSD one
+      // overestimates the curvature along the buckling mode, so full Newton steps only creep
+      // (Π falls by about the linear prediction −slope instead of the quadratic −slope/2). Then
+      // the step is doubled while Π keeps falling that way, within the step length cap.
+      const bool capped_now = model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length;
+      if (model_.solver.step_expansion && accepted && alpha == 1.0 && !capped_now && slope < 0 &&
+          pi - p_accepted >= -0.75 * slope) {
+        const double longest_step = m.direction.lpNorm<Eigen::Infinity>();
+        for (int k = 0; k < 20; ++k) {
+          const double a2 = 2.0 * alpha;
+          if (model_.solver.max_step_length > 0 && a2 * longest_step > model_.solver.max_step_length) break;
+          m.direction_trial = x_ + a2 * m.direction;
+          const double p2 = evaluate(model_, m, mass_, area_, m.direction_trial, nullptr, false).total();
+          if (!(p2 < p_accepted - 0.5 * (a2 - alpha) * (-slope))) break;  // no longer near-linear descent
+          alpha = a2;
+          p_accepted = p2;
+          m.trial.swap(m.direction_trial);
+        }
+      }
       m.t_assembly += seconds_since(t0);
       const bool capped = model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length;
-      last_full_step = accepted && alpha == 1.0 && !capped;
-      if (!reuse) {
+      last_full_step = accepted && alpha >= 1.0 && !capped;
+      if (!reuse || krylov_solved) {
         if (alpha < 1.0 || capped) m.damping = std::max(4.0 * m.damping, m.damping_floor);
         else m.damping = m.damping > m.damping_floor ? m.damping / 4.0 : 0.0;
       }
@@ -633,6 +813,7 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
                      m.damping, reuse ? " (factor reused)" : "");
       if (!accepted && reuse) {  // a stale factor's step failed: refactorize at the same point
         have_factor = false;
+        force_factor = true;
         continue;
       }
       if (!accepted) break;
@@ -643,9 +824,9 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
                                     t_next, residual, worst, lags),
                         t_next, residual, worst);
     const double change = lag_contacts(model_, m, area_, x_);
-    if (model_.contact.friction == 0.0 || change <= model_.solver.lag_tolerance) break;
+    if (exact && (model_.contact.friction == 0.0 || change <= model_.solver.lag_tolerance || lags >= max_lags)) break;
+    if (change <= model_.solver.lag_tolerance) final_pass = true;
   }
-  lags = std::min(lags, std::max(1, model_.solver.max_lag_iterations));
   if (dt > 0) {
     v_ = (x_ - x_prev_) / dt;
     m.last_dt = dt;

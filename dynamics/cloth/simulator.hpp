@@ -45,12 +45,27 @@ struct BodyMotion {
   double angular_velocity_at(double t) const;
 };
 
-enum class NodeRule { free, fixed, attached, path };
+/// Prescribed motion of one body as sampled rigid poses (e.g. forward kinematics of a body model
+/// along a motion file, problems/cloth_pants.hpp): the body's world pose at each time, translation
+/// interpolated linearly and rotation by slerp between samples, held constant outside the samples.
+/// Takes precedence over a BodyMotion of the same body.
+struct SampledBodyMotion {
+  int body = -1;
+  std::vector<double> times;      ///< s, strictly increasing
+  std::vector<RigidPose> poses;   ///< world pose of the ellipsoid's frame at each time
+  RigidPose pose_at(double t) const;  ///< allocation-free (binary search)
+};
+
+/// in_plane: the node keeps its rest coordinate along `normal` and moves freely across it — a seam
+/// sewn to the body holds the garment's axial position but lets the ring drop, rotate and ovalize
+/// (a stiff penalty ½ k ((x − x₀)·n)², k = 10³ × the membrane stiffness Q₁₁ t; not eliminated).
+enum class NodeRule { free, fixed, attached, path, in_plane };
 
 struct NodeConstraint {
   NodeRule rule = NodeRule::free;
   int body = -1;                                        ///< attached: moves rigidly with this body
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   ///< path: x(t) = x(0) + velocity · t
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();    ///< in_plane: the held direction (unit)
 };
 
 struct ContactParameters {
@@ -77,6 +92,21 @@ struct SolverOptions {
   double max_step_length = 0.02;   ///< m: largest nodal move of one Newton step (0 = no cap)
   double self_contact_distance = 0;  ///< m; 0 = max(2t, ¼ mean edge length)
   Factorization factorization = Factorization::simplicial;
+  MembraneHessian membrane_hessian = MembraneHessian::tension_only;  ///< Newton's membrane Hessian (elements.hpp)
+  /// Friction-lag passes before the last are solved only to this multiple of force_tolerance (the
+  /// lagged normal forces they converge to are provisional anyway); 1 = every pass exact.
+  double early_lag_tolerance_factor = 1.0;
+  /// Double a full Newton step while Π keeps falling at its linear rate (buckling modes).
+  bool step_expansion = false;
+  /// Put predicted free nodes that a moving body has swallowed back on its surface.
+  bool project_predictor = false;
+  /// > 0: Newton systems solved by conjugate gradients preconditioned with the factorization of
+  /// an earlier Hessian, at most this many CG iterations before refactorizing (0 = chord steps).
+  int krylov_iterations = 0;
+  double krylov_tolerance = 1e-3;  ///< CG stops at ‖r‖ ≤ this × ‖b‖
+  /// > 0 (m): the predictor moves a free node that touches no body but lies within this distance
+  /// of one rigidly with the nearest body (instead of extrapolating its velocity)
+  double carry_distance = 0.0;
 };
 
 /// The immutable description of a simulation.
@@ -85,6 +115,7 @@ struct ClothModel {
   FabricMaterial material;
   std::vector<Ellipsoid> bodies;
   std::vector<BodyMotion> motions;          ///< at most one per body; bodies without one stay put
+  std::vector<SampledBodyMotion> sampled_motions;  ///< at most one per body (pants on walking legs)
   std::vector<NodeConstraint> constraints;  ///< per node (empty = all free)
   Mat3X applied_forces;                     ///< 3 × n constant nodal forces (N); empty = none
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);

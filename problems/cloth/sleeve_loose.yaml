@@ -33,7 +33,10 @@ motion:
   # constant angular velocity: 57° in 1 s
   - {body: forearm, point: [0, 0, 0], axis: [0, 0, 1], times: [0, 1], angles_deg: [0, 57]}
 boundary:
-  fixed:
+  # "restrained around the shoulder": the seam ring keeps its axial position (held on its plane)
+  # but may drop, rotate and ovalize, so that gravity lays the sleeve on the arm while settling (a
+  # clamped ring made the sleeve a self-supporting shell that touched nothing at rest)
+  in_plane:
     - plane: {point: [-0.30, 0, 0], normal: [1, 0, 0], tolerance: 1.0e-6}   # the shoulder ring
 gravity: [0, -9.81, 0]
 contact:
@@ -43,12 +46,15 @@ contact:
 simulation:
   duration: 1.0
   steps: 57               # 1° per step
-  settle_steps: 2
+  settle_steps: 12          # the sleeve drops ~10 mm onto the arm (≤ g h² ≈ 4 mm per step) and comes to rest
   integration: quasi_static
   force_tolerance: 1.0e-5   # N per node (contact forces are ~1e-2 N)
   max_newton_iterations: 200
   max_step_length: 0.005    # m
   lag_iterations: 3
+  early_lag_tolerance_factor: 30   # passes before the last only to 30 × force_tolerance
+  step_expansion: true             # double full Newton steps along buckling modes
+  project_predictor: true          # predicted nodes swallowed by a body put back on its surface
 output:
   torque: {body: forearm, point: [0, 0, 0], axis: [0, 0, 1]}
   slide: {body: forearm, plane: {point: [0.20, 0, 0], normal: [1, 0, 0], tolerance: 1.0e-6}}  # the sleeve's end ring

@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Resistance torque of the pants about the right knee over time (the Santos paper's Fig. 16) for one
+or more `predyn cloth problems/cloth/pants_*.yaml --out DIR` runs, with the right knee angle.
+
+Usage: /usr/bin/python3 scripts/plot_pants.py OUT.png RUN_DIR [RUN_DIR ...]
+Reads RUN_DIR/steps.csv (columns time, angle_deg = right knee flexion, resisting_torque_Nm) and
+RUN_DIR/summary.json (name, status); a run that stopped early is drawn up to where it stopped.
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_run(d):
+    t, angle, torque = [], [], []
+    with open(os.path.join(d, "steps.csv")) as f:
+        for row in csv.DictReader(f):
+            if row["phase"] != "motion":
+                continue
+            t.append(float(row["time"]))
+            angle.append(float(row["angle_deg"]))
+            torque.append(float(row["resisting_torque_Nm"]))
+    name, status = os.path.basename(d.rstrip("/")), "?"
+    try:
+        with open(os.path.join(d, "summary.json")) as f:
+            s = json.load(f)
+            name, status = s.get("name", name), s.get("status", status)
+    except OSError:
+        pass
+    return name, status, t, angle, torque
+
+
+def main():
+    if len(sys.argv) < 3:
+        raise SystemExit(__doc__)
+    out, dirs = sys.argv[1], sys.argv[2:]
+    fig, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [2, 1]})
+    knee = None
+    for d in dirs:
+        if not os.path.exists(os.path.join(d, "steps.csv")):
+            print(f"plot_pants: no steps.csv in {d}, skipped")
+            continue
+        name, status, t, angle, torque = read_run(d)
+        label = name if status == "done" else f"{name} ({status})"
+        ax.plot(t, torque, marker=".", label=label)
+        knee = (t, angle)
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_ylabel("resistance torque, right knee (N·m)")
+    ax.set_title("Pants on walking legs: 4 strides, the 3rd over a 0.5 m obstacle")
+    ax.legend()
+    if knee:
+        ax2.plot(knee[0], knee[1], color="k")
+    ax2.set_ylabel("right knee flexion (deg)")
+    ax2.set_xlabel("time (s)")
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    fig.savefig(out, dpi=120)
+    print(f"plot_pants: wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
