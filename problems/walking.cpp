@@ -285,14 +285,16 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   // (the toe of a foot rolling over its forefoot, or just off it, is exempt as on the nodes)
   const int B = spec.between_node_points;
   auto between = [&](int k, int b) { return (k + (b + 1.0) / (B + 1.0)) / (K - 1.0); };
-  // A moving foot gets 3 floor samples per between-node point (rows are cheap, and a heel just off
-  // the floor dipped 1.6 mm early in an interval whose middle it cleared); a flat stance foot gets
-  // them at the between-node points only (see below).
-  const int floor_samples = 3 * B;
+  // In seed mode a moving foot gets 3 floor samples per between-node point (a heel just off the
+  // floor dipped 1.6 mm early in an interval whose middle it cleared; with them 0.56 mm). In contact
+  // mode one is enough (0.72 mm measured) and three cost 50% more time (5 m walk: 36 s instead of
+  // 23 s). A flat stance foot gets them at the between-node points only (see below).
+  const int floor_samples = spec.mode == WalkingMode::Seed ? 3 * B : B;
   for (int k = 0; k + 1 < K; ++k)
     for (int b = 0; b < floor_samples; ++b) {
       const double tau_b = (k + (b + 1.0) / (floor_samples + 1.0)) / (K - 1.0);
-      const bool at_between_point = b % 3 == 1;  // (3j + 2) / (3B + 1) ≈ (j + 1) / (B + 1)
+      // with three samples per point, the middle one: (3j + 2) / (3B + 1) ≈ (j + 1) / (B + 1)
+      const bool at_between_point = floor_samples == B || b % 3 == 1;
       const std::vector<Input> qin = {p->channel_at_tau(ph, Q, tau_b)};
       for (int ci = 0; ci < 8; ++ci) {
         if (out.toe_flexed[k][ci] || out.toe_flexed[k + 1][ci]) continue;
