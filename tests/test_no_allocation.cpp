@@ -280,22 +280,37 @@ TEST(NoAllocationMuscles, AllActionLinesAllocateNothing) {
 // ---- garments (issue 7): a whole implicit step with contact, friction and CHOLMOD ----
 #include "dynamics/cloth/simulator.hpp"
 
-TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNothing) {
-  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+namespace {
+/// Two steps first (the first factorization is where CHOLMOD sizes its factor and workspace), then
+/// the third must allocate nothing and must have iterated with the garment in contact.
+void expect_third_step_allocates_nothing(const predyn::cloth::ClothModel& model) {
+  predyn::cloth::ClothSimulator sim(model);
+  sim.step_to(0.05);
+  sim.step_to(0.1);
+  predyn::cloth::StepReport rep;
+  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(rep.newton_iterations, 0);
+  EXPECT_GT(rep.contact_nodes, 0);
+}
+
+/// A 6 × 6 sheet lying on an ellipsoid that turns under it, with friction.
+predyn::cloth::ClothModel sheet_on_a_turning_ball() {
   using namespace predyn::cloth;
   ClothModel model;
   model.mesh = make_sheet(Vec3(-0.05, -0.05, 0.0505), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 6, 6);
   model.bodies.push_back({"ball", Vec3(0.1, 0.08, 0.05), RigidPose{}});
   model.motions.push_back({0, Vec3::Zero(), Vec3::UnitX(), {0.0, 1.0}, {0.0, 0.2}});
   model.contact.friction = 0.4;
-  ClothSimulator sim(model);
-  sim.step_to(0.05);  // first factorization: CHOLMOD sizes its factor and workspace here
-  sim.step_to(0.1);
-  StepReport rep;
-  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
-  EXPECT_EQ(n, 0);
-  EXPECT_GT(rep.newton_iterations, 0);
-  EXPECT_GT(rep.contact_nodes, 0);
+  return model;
+}
+}  // namespace
+
+TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNothing) {
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  using namespace predyn::cloth;
+  ClothModel model = sheet_on_a_turning_ball();
+  expect_third_step_allocates_nothing(model);
 }
 
 // ---- hand (issue 5): the per-finger block least squares, every contact model, with a row mask ----
@@ -352,11 +367,7 @@ TEST(NoAllocationContactForces, BalancingGroundForcesAllocateNothing) {
 TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   using namespace predyn::cloth;
-  ClothModel model;
-  model.mesh = make_sheet(Vec3(-0.05, -0.05, 0.0505), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 6, 6);
-  model.bodies.push_back({"ball", Vec3(0.1, 0.08, 0.05), RigidPose{}});
-  model.motions.push_back({0, Vec3::Zero(), Vec3::UnitX(), {0.0, 1.0}, {0.0, 0.2}});
-  model.contact.friction = 0.4;
+  ClothModel model = sheet_on_a_turning_ball();
   model.constraints.assign(model.mesh.num_nodes(), NodeConstraint{});
   model.constraints[0].rule = NodeRule::in_plane;
   model.constraints[0].normal = Vec3::UnitZ();
@@ -364,14 +375,7 @@ TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNoth
   model.solver.early_lag_tolerance_factor = 30;
   model.solver.step_expansion = true;
   model.solver.project_predictor = true;
-  ClothSimulator sim(model);
-  sim.step_to(0.05);
-  sim.step_to(0.1);
-  StepReport rep;
-  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
-  EXPECT_EQ(n, 0);
-  EXPECT_GT(rep.newton_iterations, 0);
-  EXPECT_GT(rep.contact_nodes, 0);
+  expect_third_step_allocates_nothing(model);
 }
 
 // ---- garments (issue 7, pants on walking legs): bodies moved by sampled rigid poses (slerp between
@@ -397,13 +401,6 @@ TEST(NoAllocationCloth, SampledPoseMotionAndCarryPredictorAllocateNothing) {
   model.constraints[0].body = 0;
   model.contact.friction = 0.4;
   model.solver.carry_distance = 0.02;
-  ClothSimulator sim(model);
-  sim.step_to(0.05);
-  sim.step_to(0.1);
-  StepReport rep;
-  const long n = allocations_of([&] { rep = sim.step_to(0.15); });
-  EXPECT_EQ(n, 0);
-  EXPECT_GT(rep.newton_iterations, 0);
-  EXPECT_GT(rep.contact_nodes, 0);
+  expect_third_step_allocates_nothing(model);
   EXPECT_EQ(allocations_of([&] { (void)m.pose_at(0.37); }), 0);
 }
