@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <initializer_list>
+#include <utility>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
@@ -15,6 +18,21 @@
 namespace predyn {
 
 namespace {
+
+/// The enumerator named by a string node: `what: expected a, b or c, got 'x'` otherwise.
+template <class E>
+E one_of(const YamlReader& r, const YAML::Node& n, const std::string& what,
+         std::initializer_list<std::pair<const char*, E>> options) {
+  const std::string k = r.str(n, what);
+  std::string names;
+  size_t i = 0;
+  for (const auto& [name, value] : options) {
+    if (k == name) return value;
+    names += (i == 0 ? "" : i + 1 == options.size() ? " or " : ", ") + std::string(name);
+    ++i;
+  }
+  r.fail(n, fmt::format("{}: expected {}, got '{}'", what, names, k));
+}
 
 using cloth::Vec3;
 
@@ -326,25 +344,19 @@ ClothScenario load_cloth_scenario(const std::string& path) {
     sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);
     if (YamlReader::present(s["settle_steps"])) sc.settle_steps = r.integer(s["settle_steps"], "simulation.settle_steps", 0, 10000);
     auto& so = model.solver;
-    if (YamlReader::present(s["integration"])) {
-      const std::string k = r.str(s["integration"], "simulation.integration");
-      if (k == "quasi_static") so.integration = cloth::Integration::quasi_static;
-      else if (k == "backward_euler") so.integration = cloth::Integration::backward_euler;
-      else r.fail(s["integration"], "simulation.integration: expected quasi_static or backward_euler, got '" + k + "'");
-    }
-    if (YamlReader::present(s["factorization"])) {
-      const std::string k = r.str(s["factorization"], "simulation.factorization");
-      if (k == "auto") so.factorization = cloth::Factorization::automatic;
-      else if (k == "simplicial") so.factorization = cloth::Factorization::simplicial;
-      else if (k == "supernodal") so.factorization = cloth::Factorization::supernodal;
-      else r.fail(s["factorization"], "simulation.factorization: expected auto, simplicial or supernodal, got '" + k + "'");
-    }
-    if (YamlReader::present(s["membrane_hessian"])) {
-      const std::string k = r.str(s["membrane_hessian"], "simulation.membrane_hessian");
-      if (k == "tension_only") so.membrane_hessian = cloth::MembraneHessian::tension_only;
-      else if (k == "projected") so.membrane_hessian = cloth::MembraneHessian::projected;
-      else r.fail(s["membrane_hessian"], "simulation.membrane_hessian: expected tension_only or projected, got '" + k + "'");
-    }
+    if (YamlReader::present(s["integration"]))
+      so.integration = one_of<cloth::Integration>(r, s["integration"], "simulation.integration",
+                                                  {{"quasi_static", cloth::Integration::quasi_static},
+                                                   {"backward_euler", cloth::Integration::backward_euler}});
+    if (YamlReader::present(s["factorization"]))
+      so.factorization = one_of<cloth::Factorization>(r, s["factorization"], "simulation.factorization",
+                                                      {{"auto", cloth::Factorization::automatic},
+                                                       {"simplicial", cloth::Factorization::simplicial},
+                                                       {"supernodal", cloth::Factorization::supernodal}});
+    if (YamlReader::present(s["membrane_hessian"]))
+      so.membrane_hessian = one_of<cloth::MembraneHessian>(r, s["membrane_hessian"], "simulation.membrane_hessian",
+                                                           {{"tension_only", cloth::MembraneHessian::tension_only},
+                                                            {"projected", cloth::MembraneHessian::projected}});
     if (YamlReader::present(s["step_expansion"])) so.step_expansion = r.boolean(s["step_expansion"], "simulation.step_expansion");
     if (YamlReader::present(s["project_predictor"]))
       so.project_predictor = r.boolean(s["project_predictor"], "simulation.project_predictor");

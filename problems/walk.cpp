@@ -373,11 +373,10 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
       const VecX outside = H * tr.zmp.row(i).transpose() - c;
       if (outside.maxCoeff() > v.max_zmp_outside) {
         v.max_zmp_outside = outside.maxCoeff();
-        Data dz(model);
-        inverse_dynamics(model, dz, q, VecX(tr.qd.row(i).transpose()), VecX(tr.qdd.row(i).transpose()));
+        inverse_dynamics(model, d, q, VecX(tr.qd.row(i).transpose()), VecX(tr.qdd.row(i).transpose()));
         v.zmp_worst = fmt::format("t = {:.3f} s, ZMP ({:.3f}, {:.3f}) m, vertical force {:.2f} body weights", tr.time[i],
                                   tr.zmp(i, 0), tr.zmp(i, 1),
-                                  zmp_moments(model, dz)[2] / (model.total_mass * std::abs(model.gravity[2])));
+                                  zmp_moments(model, d)[2] / (model.total_mass * std::abs(model.gravity[2])));
       }
     }
   }

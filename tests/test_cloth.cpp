@@ -87,12 +87,19 @@ TEST(ClothMembrane, UniformStretchGivesTheExactStressAndNoInteriorForce) {
   EXPECT_LT(g.norm(), 1e-12);
 }
 
+namespace {
+/// A skewed rest triangle (no edge along an axis), for the derivative checks.
+MembraneElement skewed_test_element() {
+  Eigen::Matrix<double, 2, 3> uv;
+  uv << 0.0, 0.02, 0.005, 0.0, 0.003, 0.018;
+  return make_membrane_element(uv);
+}
+}  // namespace
+
 TEST(ClothMembrane, GradientAndHessianMatchFiniteDifferences) {
   const FabricMaterial mat = orthotropic();
   const Eigen::Matrix3d q = mat.plane_stress_stiffness();
-  Eigen::Matrix<double, 2, 3> uv;
-  uv << 0.0, 0.02, 0.005, 0.0, 0.003, 0.018;
-  const MembraneElement el = make_membrane_element(uv);
+  const MembraneElement el = skewed_test_element();
   DifferentiableFunction energy{"membrane energy", 9, 1, {}, {}, {}, {}};
   energy.value = [&](const VecX& x, VecX& f) {
     f[0] = membrane_energy(el, q, mat.thickness, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), nullptr, nullptr);
@@ -479,9 +486,7 @@ TEST(ClothSimulator, SupernodalAndSimplicialFactorizationsGiveTheSameDrape) {
 TEST(ClothMembrane, ProjectedHessianIsTheClampedTrueHessian) {
   const FabricMaterial mat = orthotropic();
   const Eigen::Matrix3d q = mat.plane_stress_stiffness();
-  Eigen::Matrix<double, 2, 3> uv;
-  uv << 0.0, 0.02, 0.005, 0.0, 0.003, 0.018;
-  const MembraneElement el = make_membrane_element(uv);
+  const MembraneElement el = skewed_test_element();
   DifferentiableFunction gradient{"membrane gradient", 9, 9, {}, {}, {}, {}};
   gradient.value = [&](const VecX& x, VecX& f) {
     Vec9 g;

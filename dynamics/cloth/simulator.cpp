@@ -67,12 +67,16 @@ void ClothModel::validate() const {
   material.validate();
   const int n = mesh.num_nodes();
   for (const auto& b : bodies) b.validate();
+  // a motion's body exists and has no other motion of the same kind
+  auto claim = [&](std::vector<char>& taken, int body, const char* kind, const char* twice) {
+    if (body < 0 || body >= static_cast<int>(bodies.size()))
+      throw std::invalid_argument(fmt::format("{}: body index {} out of range", kind, body));
+    if (taken[body]) throw std::invalid_argument(fmt::format("{}: body '{}' {}", kind, bodies[body].name, twice));
+    taken[body] = 1;
+  };
   std::vector<char> has_motion(bodies.size(), 0);
   for (const auto& m : motions) {
-    if (m.body < 0 || m.body >= static_cast<int>(bodies.size()))
-      throw std::invalid_argument(fmt::format("motion: body index {} out of range", m.body));
-    if (has_motion[m.body]) throw std::invalid_argument(fmt::format("motion: body '{}' has two motions", bodies[m.body].name));
-    has_motion[m.body] = 1;
+    claim(has_motion, m.body, "motion", "has two motions");
     if (m.times.size() != m.angles.size() || m.times.empty())
       throw std::invalid_argument(fmt::format("motion of '{}': needs as many angles as times (≥ 1)", bodies[m.body].name));
     for (std::size_t k = 1; k < m.times.size(); ++k)
@@ -83,10 +87,7 @@ void ClothModel::validate() const {
   }
   std::vector<char> has_sampled(bodies.size(), 0);
   for (const auto& m : sampled_motions) {
-    if (m.body < 0 || m.body >= static_cast<int>(bodies.size()))
-      throw std::invalid_argument(fmt::format("sampled motion: body index {} out of range", m.body));
-    if (has_sampled[m.body]) throw std::invalid_argument(fmt::format("sampled motion: body '{}' has two", bodies[m.body].name));
-    has_sampled[m.body] = 1;
+    claim(has_sampled, m.body, "sampled motion", "has two");
     if (m.times.empty() || m.times.size() != m.poses.size())
       throw std::invalid_argument(fmt::format("sampled motion of '{}': needs one pose per time (>= 1)", bodies[m.body].name));
     for (std::size_t k = 1; k < m.times.size(); ++k)
