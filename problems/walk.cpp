@@ -319,14 +319,17 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   tr.step_length = L;
   tr.speed = g.speed;
   const int spi = req.samples_per_interval;
+  // the stages in order, as the samples and the replay read them
+  std::vector<StageSpline> splines;
   double t = 0.0;
-  append_stage_samples(model, si.stage, si.result.x, 0.0, t, 0, spi, tr);
-  t += si.stage.duration;
-  for (int r = 0; r < nrep; ++r) {
-    append_stage_samples(model, sn.stage, sn.result.x, x_normal + 2 * L * r, t, 1 + r, spi, tr);
-    t += sn.stage.duration;
-  }
-  append_stage_samples(model, sf.stage, sf.result.x, 0.0, t, 1 + nrep, spi, tr);
+  auto compose = [&](const SolvedStage& s, double shift) {
+    append_stage_samples(model, s.stage, s.result.x, shift, t, static_cast<int>(splines.size()), spi, tr);
+    splines.push_back({&s.stage, &s.result.x, shift, t});
+    t += s.stage.duration;
+  };
+  compose(si, 0.0);
+  for (int r = 0; r < nrep; ++r) compose(sn, x_normal + 2 * L * r);
+  compose(sf, 0.0);
 
   // 5. verification
   WalkVerification& v = out.verification;
@@ -389,15 +392,6 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
 
   // forward-dynamics replays (contact mode)
   if (req.normal.mode == WalkingMode::Contact) {
-    std::vector<StageSpline> splines;
-    double ts = 0.0;
-    splines.push_back({&si.stage, &si.result.x, 0.0, ts});
-    ts += si.stage.duration;
-    for (int r = 0; r < nrep; ++r) {
-      splines.push_back({&sn.stage, &sn.result.x, x_normal + 2 * L * r, ts});
-      ts += sn.stage.duration;
-    }
-    splines.push_back({&sf.stage, &sf.result.x, 0.0, ts});
     v.replay = replay_node_intervals(model, tr, spi, splines, g.friction);
   }
 
