@@ -19,6 +19,7 @@ endif()
 
 # ---- dependencies: all from Debian's packages (scripts/setup installs them) ----
 include(cmake/PredynDependencies.cmake)
+include(cmake/PredynPrecompiledHeaders.cmake)
 
 # ---- libraries ----
 add_subdirectory(dynamics)

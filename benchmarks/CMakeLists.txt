@@ -22,3 +22,7 @@ target_compile_definitions(bench_muscles PRIVATE PREDYN_MODELS_DIR="${PROJECT_SO
 add_executable(bench_cloth bench_cloth.cpp)
 target_link_libraries(bench_cloth PRIVATE predyn_problems benchmark::benchmark)
 target_compile_definitions(bench_cloth PRIVATE PREDYN_CLOTH_DIR="${PROJECT_SOURCE_DIR}/problems/cloth")
+
+foreach(b bench_dynamics solver_comparison bench_walking bench_hand bench_muscles bench_cloth)
+  predyn_use_pch(${b})
+endforeach()

@@ -18,6 +18,7 @@ add_library(predyn_dynamics
 target_include_directories(predyn_dynamics PUBLIC ${PROJECT_SOURCE_DIR})
 # yaml-cpp is PUBLIC: yaml_reader.hpp, the checked YAML access shared with problems/, exposes YAML::Node.
 target_link_libraries(predyn_dynamics PUBLIC Eigen3::Eigen fmt::fmt yaml-cpp)
+predyn_use_pch(predyn_dynamics)
 
 # Garments on ellipsoid bodies (issue 7): library predyn_cloth.
 add_subdirectory(cloth)

@@ -250,14 +250,16 @@ void ForceRecovery::setup_blocks() {
   }
   const int nw = static_cast<int>(root_rows_.size()), m = num_unknowns_;
   for (FingerBlock& b : blocks_) {
-    b.B = BlockMat::Zero(static_cast<int>(b.rows.size()), static_cast<int>(b.cols.size()));
+    b.B = MatX::Zero(static_cast<int>(b.rows.size()), static_cast<int>(b.cols.size()));
+    b.svd.compute(b.B, Eigen::ComputeThinU | Eigen::ComputeFullV);  // sizes its workspace once
   }
   Cr_ = MatX::Zero(nw, m);
   C0_ = MatX::Zero(nw, m);
   sr_ = cr_ = br_ = yr_ = y0_ = VecX::Zero(m);
-  gram0_ = woodbury_ = RootMat::Zero(nw, nw);
-  // the decompositions below work in fixed-capacity storage (BlockMat, RootMat): nothing to preallocate
-  tw_ = e_ = t_ = RootVec::Zero(nw);
+  gram0_ = woodbury_ = MatX::Identity(nw, nw);
+  gram0_svd_.compute(gram0_, Eigen::ComputeFullU);  // size the decompositions' workspaces once
+  ldlt0_.compute(woodbury_);
+  tw_ = e_ = t_ = VecX::Zero(nw);
 }
 
 RecoveryReport ForceRecovery::solve(const HandStatics& st, const VecX& tau, VecX& x) {
@@ -355,17 +357,17 @@ void ForceRecovery::solve_blocks(const VecX& tau, VecX& x, RecoveryReport& rep) 
   // C_0 = P Λ Qᵀ through the eigen-decomposition of C_0 C_0ᵀ (nw × nw); rank d_0 by the same cut
   int d0 = 0;
   gram0_.noalias() = C0_.leftCols(n0) * C0_.leftCols(n0).transpose();
-  eig0_.compute(gram0_);
-  const auto& lam2 = eig0_.eigenvalues();
-  const auto& P = eig0_.eigenvectors();
+  gram0_svd_.compute(gram0_, Eigen::ComputeFullU);
+  const auto& lam2 = gram0_svd_.singularValues();
+  const auto& P = gram0_svd_.matrixU();
   for (int i = 0; i < nw; ++i) {
     const double l = std::sqrt(std::max(0.0, lam2[i]));
     if (l > cut && l > 0.0) ++d0;
     smax = std::max(smax, l);
   }
-  // the kept directions are the last d0 (eigenvalues ascending); P_D = I − P_r P_rᵀ applied as v − P_r (P_rᵀ v)
+  // the kept directions are the first d0 (σ descending); P_D = I − P_r P_rᵀ applied as v − P_r (P_rᵀ v)
   auto project_out = [&](auto&& v) {
-    for (int i = nw - d0; i < nw; ++i) v -= P.col(i) * P.col(i).dot(v);
+    for (int i = 0; i < d0; ++i) v -= P.col(i) * P.col(i).dot(v);
   };
   // (S² + C̃ᵀC̃) y_r = b with b = S c + C̃ᵀ τ̃ (C̃ = P_D C_r); Woodbury around the diagonal M = S²
   for (int j = 0; j < nr; ++j) project_out(Cr_.col(j));  // C̃ in place (C_r is not needed again)
@@ -398,7 +400,7 @@ void ForceRecovery::solve_blocks(const VecX& tau, VecX& x, RecoveryReport& rep) 
     }
   }
   t_.setZero();
-  for (int i = nw - d0; i < nw; ++i) t_ += P.col(i) * (P.col(i).dot(e_) / lam2[i]);
+  for (int i = 0; i < d0; ++i) t_ += P.col(i) * (P.col(i).dot(e_) / lam2[i]);
   for (int j = 0; j < n0; ++j) y0_[j] = C0_.col(j).dot(t_);
   // back to the unknowns: x_f = V_r y_r + V_0 y_0 per finger, the palm's directly
   int kr = 0, k0 = 0;
@@ -429,8 +431,8 @@ void ForceRecovery::solve_blocks(const VecX& tau, VecX& x, RecoveryReport& rep) 
   }
   for (int i = 0; i < nw; ++i) {
     const double l = std::sqrt(std::max(0.0, lam2[i]));
-    if (i >= nw - d0) kept_min = std::min(kept_min, l);
-    else if (i >= nw - std::min(nw, n0)) dropped_min = std::min(dropped_min, l), ++dropped;
+    if (i < d0) kept_min = std::min(kept_min, l);  // σ descending; past min(nw, n0) they are zero by rank
+    else if (i < std::min(nw, n0)) dropped_min = std::min(dropped_min, l), ++dropped;
   }
   const int missing = num_unknowns_ - rep.rank;
   rep.sigma_min = missing == 0 ? (std::isfinite(kept_min) ? kept_min : 0.0) : (dropped >= missing ? dropped_min : 0.0);

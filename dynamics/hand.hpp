@@ -27,7 +27,6 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "dynamics/data.hpp"
@@ -199,7 +198,7 @@ struct RecoveryOptions {
 ///   y_r = argmin ‖S y_r − c‖² + ‖P_D (C_r y_r − τ_w)‖²  — (S² + C̃ᵀC̃) y_r = S c + C̃ᵀ τ̃, C̃ = P_D C_r, τ̃ = P_D τ_w,
 /// solved by Woodbury with one nw × nw factorization (S² is diagonal), then y_0 = C_0⁺ (τ_w − C_r y_r).
 /// That is the exact minimum-norm least-squares solution (rank = #kept σ + d_0), at the cost of small
-/// fixed-size SVDs (≤ 8 rows × 24 unknowns per finger) instead of one of the whole map.
+/// small SVDs (≤ 8 rows × 24 unknowns per finger) instead of one of the whole map.
 class ForceRecovery {
  public:
   ForceRecovery(const HandModel& hand, std::vector<RecoveryContact> contacts, RecoveryOptions options = {});
@@ -219,15 +218,11 @@ class ForceRecovery {
   void exact_sigmas(RecoveryReport& report);
 
   static constexpr int kMaxBlockRows = 8, kMaxBlockCols = 24, kMaxRootRows = 6;
-  using BlockMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBlockRows, kMaxBlockCols>;
-  using BlockVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBlockCols, 1>;
-  using RootMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRootRows, kMaxRootRows>;
-  using RootVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRootRows, 1>;
   /// One finger's rows (its own joints) and unknowns, with its preallocated SVD.
   struct FingerBlock {
     std::vector<int> rows, cols;
-    BlockMat B;
-    Eigen::JacobiSVD<BlockMat> svd;
+    MatX B;
+    Eigen::JacobiSVD<MatX> svd;  ///< sized by its first compute (setup), then allocation-free
     int rank = 0;
   };
   const HandModel& hand_;
@@ -248,10 +243,14 @@ class ForceRecovery {
   std::vector<int> root_rows_, root_cols_;  ///< wrist joints; unknowns seen by the wrist rows only (palm)
   MatX Cr_, C0_;                            ///< nw × unknowns (leading columns used)
   VecX sr_, cr_, br_, yr_, y0_;
-  RootMat gram0_, woodbury_;
-  Eigen::SelfAdjointEigenSolver<RootMat> eig0_;
-  Eigen::LDLT<RootMat> ldlt0_;
-  RootVec tw_, e_, t_;
+  // The wrist's nw × nw systems (nw ≤ kMaxRootRows). C_0 C_0ᵀ is decomposed by the same JacobiSVD<MatX>
+  // as the blocks (symmetric PSD: U = its eigenvectors, σ = its eigenvalues, descending), which is
+  // allocation-free once sized; a fixed-capacity SelfAdjointEigenSolver took half of this file's
+  // compile time, and the dynamic one allocates in every compute.
+  MatX gram0_, woodbury_;
+  Eigen::JacobiSVD<MatX> gram0_svd_;
+  Eigen::LDLT<MatX> ldlt0_;
+  VecX tw_, e_, t_;
 };
 
 }  // namespace predyn::hand

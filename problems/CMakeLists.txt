@@ -29,6 +29,8 @@ target_link_libraries(predyn_problems PUBLIC nlohmann_json::nlohmann_json)
 
 add_executable(predyn main.cpp)
 target_link_libraries(predyn PRIVATE predyn_problems CLI11::CLI11)
+predyn_use_pch(predyn_problems)
+predyn_use_pch(predyn)
 target_compile_definitions(predyn PRIVATE PREDYN_WALKING_DIR="${PROJECT_SOURCE_DIR}/problems/walking")
 # Hand biomechanics (issue 5): the shipped hand description for `predyn hand`.
 set_source_files_properties(hand_io.cpp PROPERTIES COMPILE_DEFINITIONS

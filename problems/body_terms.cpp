@@ -264,6 +264,8 @@ std::vector<bool> linear_from_accelerations(int num_inputs, int nq) {
 
 std::vector<bool> JointTorqueTerm::linear_inputs() const { return linear_from_accelerations(num_inputs(), model_.nq); }
 
+std::vector<bool> ZmpMomentsTerm::linear_inputs() const { return linear_from_accelerations(num_inputs(), model_.nq); }
+
 std::vector<bool> ContactTorqueTerm::linear_inputs() const {
   return linear_from_accelerations(num_inputs(), model_.nq);
 }

@@ -91,6 +91,7 @@ class ZmpMomentsTerm final : public ocp::Term {
   int num_outputs() const override { return 3; }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
+  std::vector<bool> linear_inputs() const override;  ///< q̈ (the moments are linear in it, like τ)
   std::string output_name(int r) const override {
     return r == 0 ? "zmp moment x" : r == 1 ? "zmp moment y" : "vertical ground force";
   }

@@ -340,12 +340,18 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       return std::vector<Input>{p->channel_at_tau(ph, Q, tau), p->channel_at_tau(ph, QD, tau),
                                 p->channel_at_tau(ph, QDD, tau)};
     };
-    // ZMP inside the support polygon of the feet in contact (Eq. 6 ∈ FSR): on the nodes, then
-    // between them (with the support of the window that holds the interval)
-    for (int s = 0; s < K + (K - 1) * B; ++s) {
+    constexpr double kZmpMargin = 0.005;  // m
+    // ZMP inside the support polygon of the feet in contact (Eq. 6 ∈ FSR): on the nodes and at the
+    // 9 points of the 10×-finer grid inside each interval (with the support of the window that holds
+    // it). The optimum holds the ZMP on the region's boundary, and the spline's ZMP bulges out between
+    // rows where it moves fast (double support, 3 cm in 5 ms), measured outside the support between
+    // rows: 4 cm with 1 row per interval, 1.5 mm with 3, 0.8 mm with 4 (and the 5 mm margin below).
+    const int zmp_samples = 9;
+    for (int s = 0; s < K + (K - 1) * zmp_samples; ++s) {
       const bool on_node = s < K;
-      const int k = on_node ? s : (s - K) / B;
-      const double tau_s = on_node ? p->node_tau(ph, k) : between(k, (s - K) % B);
+      const int k = on_node ? s : (s - K) / zmp_samples;
+      const double tau_s =
+          on_node ? p->node_tau(ph, k) : (k + ((s - K) % zmp_samples + 1.0) / (zmp_samples + 1.0)) / (K - 1.0);
       if (on_node) items.push_back({"max torque", torque, body(k), ph.index, k});
       // The foot support region: the footprints of the points in contact. On a node, of the points
       // in contact on both sides of it (inside the stage): the ZMP of a spline with continuous q̈ is
@@ -369,7 +375,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       // Where only one or two points are in contact on both sides (toe-off while the other foot is
       // still on its heel), their 1 cm contact patches make the region (a point or a segment has
       // no interior for the ZMP rows).
-      if (support.size() < 3) {
+      const bool patches = support.size() < 3;
+      if (patches) {
         const std::vector<Eigen::Vector2d> points = support;
         support.clear();
         for (const Eigen::Vector2d& pt : points)
@@ -381,6 +388,11 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       MatX H;
       VecX c;
       convex_hull_halfplanes(support, H, c);
+      // A footprint's region is shrunk by a stability margin (the rows are unit normals): the
+      // optimum holds the ZMP on the region's boundary, and a stance point that slides between the
+      // nodes (up to ~5 mm in the forefoot rocker) moved that boundary past it (measured: 4.8 mm
+      // outside the real support with no margin).
+      if (!patches) c.array() -= kZmpMargin;
       MatX A = MatX::Zero(H.rows() + 1, 3);
       A.topLeftCorner(H.rows(), 2) = H;
       A.col(2).head(H.rows()) = -c;

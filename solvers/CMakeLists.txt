@@ -12,3 +12,4 @@ target_link_libraries(predyn_solvers PUBLIC Eigen3::Eigen PRIVATE fmt::fmt PkgCo
 # forward_simulation.hpp exposes Eigen only; CVODES (which bundles its dense matrix, dense linear
 # solver and nonlinear solvers) stays private.
 target_link_libraries(predyn_solvers PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial)
+predyn_use_pch(predyn_solvers)

@@ -3,6 +3,7 @@ include(GoogleTest)
 add_library(predyn_test_support STATIC support/newton_euler.cpp)
 target_include_directories(predyn_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(predyn_test_support PUBLIC predyn_dynamics)
+predyn_use_pch(predyn_test_support)
 
 set(PREDYN_MODELS_DIR "${PROJECT_SOURCE_DIR}/dynamics/models")
 
@@ -11,6 +12,7 @@ function(predyn_test name)
   target_link_libraries(${name} PRIVATE predyn_problems predyn_solvers predyn_test_support GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE PREDYN_MODELS_DIR="${PREDYN_MODELS_DIR}"
                                              PREDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  predyn_use_pch(${name} TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

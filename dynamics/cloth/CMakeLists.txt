@@ -8,3 +8,4 @@ add_library(predyn_cloth
 )
 target_include_directories(predyn_cloth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(predyn_cloth PUBLIC Eigen3::Eigen fmt::fmt PRIVATE predyn_cholmod)
+predyn_use_pch(predyn_cloth)

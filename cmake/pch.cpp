@@ -1,0 +1,1 @@
+// The translation unit that builds predyn's precompiled header (see cmake/PredynPrecompiledHeaders.cmake).
