@@ -341,12 +341,13 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
                                 p->channel_at_tau(ph, QDD, tau)};
     };
     constexpr double kZmpMargin = 0.005;  // m
-    // ZMP inside the support polygon of the feet in contact (Eq. 6 ∈ FSR): on the nodes and at the
-    // 9 points of the 10×-finer grid inside each interval (with the support of the window that holds
-    // it). The optimum holds the ZMP on the region's boundary, and the spline's ZMP bulges out between
-    // rows where it moves fast (double support, 3 cm in 5 ms), measured outside the support between
-    // rows: 4 cm with 1 row per interval, 1.5 mm with 3, 0.8 mm with 4 (and the 5 mm margin below).
-    const int zmp_samples = 9;
+    // ZMP inside the support polygon of the feet in contact (Eq. 6 ∈ FSR): on the nodes and at
+    // spec.zmp_points inside each interval (default 9: the 10×-finer check grid), with the support of
+    // the window that holds the point. The optimum holds the ZMP on the region's boundary, and the
+    // spline's ZMP bulges out between rows where it moves fast (double support, 3 cm in 5 ms),
+    // measured outside the support between rows: 4 cm with 1 row per interval, 1.5 mm with 3, 0.8 mm
+    // with 4, none with 9 (each with the 5 mm margin below).
+    const int zmp_samples = spec.zmp_points;
     for (int s = 0; s < K + (K - 1) * zmp_samples; ++s) {
       const bool on_node = s < K;
       const int k = on_node ? s : (s - K) / zmp_samples;

@@ -61,9 +61,13 @@ struct WalkingStageSpec {
   int control_points = 16;           ///< per joint
   int nodes = 21;                    ///< uniform nodes over the stage (phase boundaries must fall on nodes)
   /// Extra points inside each node interval, evenly spaced, where one-sided conditions are imposed
-  /// too: every foot point not exempt stays above the floor, and (seed mode) the ZMP stays in the
-  /// support with f_z > 0. Equalities stay on the nodes (more of them overdetermine the spline).
+  /// too: every foot point not exempt stays above the floor. Equalities stay on the nodes (more of
+  /// them overdetermine the spline).
   int between_node_points = 1;
+  /// Seed mode: points inside each node interval, evenly spaced, where the ZMP stays in the support
+  /// with f_z > 0. The default 9 is the interior of the report's 10×-finer check grid; 3 solves the
+  /// normal stage ~2× faster and leaves the ZMP up to ~1.5 mm outside between the rows.
+  int zmp_points = 9;
   bool normalize_torques = true;     ///< cost max |τ_i| / limit_i instead of max |τ_i|
   /// Weight w of the smoothing cost ≈ w ∫ Σ_j q̈_j² dt (second differences of the control points,
   /// see build_walking_stage). The min-max cost is

@@ -89,9 +89,10 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
     positive(g, "first_step", s.first_step, 0.0, 2.0);
   }
   if (const YAML::Node t = root["transcription"]; YamlReader::present(t)) {
-    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points"}, "transcription");
+    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points"}, "transcription");
     if (YamlReader::present(t["between_node_points"]))
       s.between_node_points = r.integer(t["between_node_points"], "between_node_points", 0, 20);
+    if (YamlReader::present(t["zmp_points"])) s.zmp_points = r.integer(t["zmp_points"], "zmp_points", 0, 50);
     if (YamlReader::present(t["degree"])) s.degree = r.integer(t["degree"], "degree", 1, 5);
     if (YamlReader::present(t["control_points"]))
       s.control_points = r.integer(t["control_points"], "control_points", s.degree + 2, 400);

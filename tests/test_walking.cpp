@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <random>
 
+#include "dynamics/input_error.hpp"
 #include "ocp/nlp_check.hpp"
 #include "problems/walk.hpp"
 #include "problems/walking.hpp"
@@ -160,6 +163,44 @@ TEST(WalkingFiles, WholeBodyStagesHoldTheUpperBody) {
   EXPECT_LT(f.model->joint_index("right_elbow_flexion"), 0);
   const WalkingStageProblem w = build_walking_stage(*f.model, f.spec);
   EXPECT_EQ(static_cast<int>(w.actuated.size()), 14);
+}
+
+TEST(WalkingFiles, SeedZmpPointsAreReadAndAddRows) {
+  namespace fs = std::filesystem;
+  const std::string src = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml";
+  std::ifstream in(src);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string rel = "model: ../../dynamics/models/", abs = "model: " + std::string(PREDYN_MODELS_DIR) + "/";
+  ASSERT_NE(text.find(rel), std::string::npos);
+  text.replace(text.find(rel), rel.size(), abs);
+  const std::string key = "transcription:\n";
+  ASSERT_NE(text.find(key), std::string::npos);
+  const fs::path dir = fs::temp_directory_path() / "predyn_test_walking_zmp_points";
+  fs::create_directories(dir);
+  auto write_with = [&](const std::string& value) {
+    std::string t = text;
+    t.insert(t.find(key) + key.size(), "  zmp_points: " + value + "\n");
+    const fs::path f = dir / ("normal_" + value + ".yaml");
+    std::ofstream(f) << t;
+    return f.string();
+  };
+  EXPECT_EQ(load_walking_stage_file(write_with("3")).spec.zmp_points, 3);
+  try {
+    load_walking_stage_file(write_with("-1"));
+    ADD_FAILURE() << "zmp_points: -1 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_GT(e.line(), 0);
+    EXPECT_NE(std::string(e.what()).find("zmp_points"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+  // every extra point adds one ZMP instance per interval (support rows and the f_z row)
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkingStageSpec few = small_spec(WalkingMode::Seed), more = few;
+  few.zmp_points = 1;
+  more.zmp_points = 3;
+  const int rows_few = build_walking_stage(model, few).problem->num_constraints();
+  const int rows_more = build_walking_stage(model, more).problem->num_constraints();
+  EXPECT_GE(rows_more - rows_few, 2 * (few.nodes - 1) * 4);  // ≥ 3 hull rows + 1 f_z row per instance
 }
 
 TEST(WalkingStage, FivePerturbedInitialGuessesReachTheSameObjective) {
