@@ -194,6 +194,27 @@ const VecX& inverse_dynamics(const Model& model, Data& d, const VecX& q, const V
   return d.tau;
 }
 
+namespace {
+/// Column k of the whole-body sums' sensitivities (see inverse_dynamics_derivatives), P = Z_k G_k.
+void whole_body_sum_column(Data& d, int k, const Mat4& P) {
+  const Mat4& Zk = d.Z[k];
+  const Mat4 ZkT = Zk.transpose();
+  const Mat4 ZdT = d.Zd[k].transpose();
+  d.dG_dq[k].noalias() = P + d.G[k] * ZkT + 2.0 * d.K[k] * ZdT + d.H[k] * d.Zdd[k].transpose();
+  d.dG_dqd[k].noalias() = 2.0 * (d.H[k] * ZdT + d.K[k] * ZkT);
+  d.dG_dqdd[k].noalias() = d.H[k] * ZkT;
+  d.de_dq[k].noalias() = Zk * d.e[k];
+}
+}  // namespace
+
+void whole_body_sum_derivatives(const Model& model, Data& d, const VecX& q, const VecX& qd, const VecX& qdd) {
+  inverse_dynamics(model, d, q, qd, qdd);
+  for (int k = 0; k < model.nq; ++k) {
+    const Mat4 P = d.Z[k] * d.G[k];
+    whole_body_sum_column(d, k, P);
+  }
+}
+
 void inverse_dynamics_derivatives(const Model& model, Data& d, const VecX& q, const VecX& qd, const VecX& qdd) {
   inverse_dynamics(model, d, q, qd, qdd);
   const int n = model.nq;
@@ -214,13 +235,8 @@ void inverse_dynamics_derivatives(const Model& model, Data& d, const VecX& q, co
   // the pair loops below cost 36 multiply-adds per (i, k).
   for (int k = 0; k < n; ++k) {
     const Mat4& Zk = d.Z[k];
-    const Mat4 ZkT = Zk.transpose();
-    const Mat4 ZdT = d.Zd[k].transpose();
     const Mat4 P = Zk * d.G[k];
-    d.dG_dq[k].noalias() = P + d.G[k] * ZkT + 2.0 * d.K[k] * ZdT + d.H[k] * d.Zdd[k].transpose();
-    d.dG_dqd[k].noalias() = 2.0 * (d.H[k] * ZdT + d.K[k] * ZkT);
-    d.dG_dqdd[k].noalias() = d.H[k] * ZkT;
-    d.de_dq[k].noalias() = Zk * d.e[k];
+    whole_body_sum_column(d, k, P);
     const Mat4 R = Zk * d.H[k];
     const Mat4 Q2 = 2.0 * Zk * d.K[k];
     const Mat4 X = P + P.transpose() - g * d.de_dq[k].transpose();

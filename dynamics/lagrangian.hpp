@@ -36,6 +36,11 @@ const VecX& inverse_dynamics(const Model& model, Data& data, const VecX& q, cons
 /// whole-body sensitivities data.dG_* and data.de_dq.
 void inverse_dynamics_derivatives(const Model& model, Data& data, const VecX& q, const VecX& qd, const VecX& qdd);
 
+/// τ (as inverse_dynamics) and only the whole-body sensitivities data.dG_dq, dG_dqd, dG_dqdd and
+/// data.de_dq: what the ZMP (Eq. 6), CoM and momentum derivatives need, without the O(n²) pair loops
+/// of the joint-torque derivatives (data.dtau_*, data.M are left untouched).
+void whole_body_sum_derivatives(const Model& model, Data& data, const VecX& q, const VecX& qd, const VecX& qdd);
+
 /// Joint-space mass matrix M(q) (symmetric, positive definite) into data.M.
 const MatX& mass_matrix(const Model& model, Data& data, const VecX& q);
 

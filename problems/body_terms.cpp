@@ -135,7 +135,7 @@ void ZmpTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) {
   q_ = in.segment(0, n);
   qd_ = in.segment(n, n);
   qdd_ = in.segment(2 * n, n);
-  inverse_dynamics_derivatives(model_, data_, q_, qd_, qdd_);
+  whole_body_sum_derivatives(model_, data_, q_, qd_, qdd_);  // the ZMP needs no joint-torque derivatives
   zmp_derivatives(model_, data_, zmp_);
   out[0] = zmp_.position.x();
   out[1] = zmp_.position.y();
@@ -165,7 +165,7 @@ void ZmpMomentsTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) 
   q_ = in.segment(0, n);
   qd_ = in.segment(n, n);
   qdd_ = in.segment(2 * n, n);
-  inverse_dynamics_derivatives(model_, data_, q_, qd_, qdd_);
+  whole_body_sum_derivatives(model_, data_, q_, qd_, qdd_);
   zmp_moments_derivatives(model_, data_, moments_);
   for (int r = 0; r < 3; ++r) out[r] = moments_.value[r] / scale_;
   J.leftCols(n) = moments_.dq / scale_;

@@ -241,7 +241,8 @@ std::vector<DynamicsQuantity> dynamics_quantities(const Model& model, Data& data
   }
 
   // A whole-body quantity of [q, q̇, q̈] with a dense Jacobian held as dq, dqd, dqdd blocks (the ZMP
-  // and its moments): `value` after inverse_dynamics, `derivatives` after inverse_dynamics_derivatives.
+  // and its moments): `value` after inverse_dynamics, `derivatives` after whole_body_sum_derivatives
+  // (so the checker proves that cheaper path, which the ZMP terms use).
   auto q_qd_qdd_quantity = [&](const char* name, int nf, auto derivs, auto value, auto derivatives) {
     DynamicsQuantity dq;
     auto& f = dq.function;
@@ -255,7 +256,7 @@ std::vector<DynamicsQuantity> dynamics_quantities(const Model& model, Data& data
     };
     f.jacobian = [&m, &d, st, unpack, derivs, derivatives, n](const VecX& x, MatX& J) {
       unpack(x, 3);
-      inverse_dynamics_derivatives(m, d, st->q, st->qd, st->qdd);
+      whole_body_sum_derivatives(m, d, st->q, st->qd, st->qdd);
       derivatives(*derivs);
       J.leftCols(n) = derivs->dq;
       J.middleCols(n, n) = derivs->dqd;
