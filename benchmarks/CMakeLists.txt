@@ -23,6 +23,7 @@ add_executable(bench_cloth bench_cloth.cpp)
 target_link_libraries(bench_cloth PRIVATE predyn_problems benchmark::benchmark)
 target_compile_definitions(bench_cloth PRIVATE PREDYN_CLOTH_DIR="${PROJECT_SOURCE_DIR}/problems/cloth")
 
-foreach(b bench_dynamics solver_comparison bench_walking bench_hand bench_muscles bench_cloth)
+get_property(benchmark_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+foreach(b ${benchmark_targets})
   predyn_use_pch(${b})
 endforeach()

@@ -1,6 +1,7 @@
 # One precompiled header, built once per build tree and reused by every predyn target: the standard,
-# Eigen and fmt headers that nearly every file includes. Parsing them was about half of a typical
-# file's compile time on the 2-core CI machine (walk_command.cpp: 18.2 s without, 13.1 s with).
+# Eigen and fmt headers that nearly every file includes. Measured on the 2-core machine:
+# walk_command.cpp 18.2 s without, 13.1 s with; the whole release build 6% less CPU (most files are
+# dominated by template instantiation and optimization, not parsing).
 # Reuse needs the same compile flags as the header's own target; extra -D/-I of a target are harmless
 # (its macros do not appear in these headers), and g++ reports an unusable header (-Winvalid-pch).
 option(PREDYN_PRECOMPILED_HEADERS "Reuse one precompiled header of the common system headers" ON)

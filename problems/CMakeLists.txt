@@ -26,10 +26,10 @@ target_link_libraries(predyn_problems PUBLIC predyn_dynamics predyn_ocp)
 target_link_libraries(predyn_problems PUBLIC predyn_solvers yaml-cpp PRIVATE nlohmann_json::nlohmann_json)
 # walking_report.hpp returns nlohmann::ordered_json.
 target_link_libraries(predyn_problems PUBLIC nlohmann_json::nlohmann_json)
+predyn_use_pch(predyn_problems)
 
 add_executable(predyn main.cpp)
 target_link_libraries(predyn PRIVATE predyn_problems CLI11::CLI11)
-predyn_use_pch(predyn_problems)
 predyn_use_pch(predyn)
 target_compile_definitions(predyn PRIVATE PREDYN_WALKING_DIR="${PROJECT_SOURCE_DIR}/problems/walking")
 # Hand biomechanics (issue 5): the shipped hand description for `predyn hand`.

@@ -284,7 +284,9 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   // ---- one-sided conditions between the nodes: the floor ----
   // (the toe of a foot rolling over its forefoot, or just off it, is exempt as on the nodes)
   const int B = spec.between_node_points;
-  auto between = [&](int k, int b) { return (k + (b + 1.0) / (B + 1.0)) / (K - 1.0); };
+  // the b-th of `count` evenly spaced points inside node interval k, in stage time τ
+  auto inside = [&](int k, int b, int count) { return (k + (b + 1.0) / (count + 1.0)) / (K - 1.0); };
+  auto between = [&](int k, int b) { return inside(k, b, B); };
   // In seed mode a moving foot gets 3 floor samples per between-node point (a heel just off the
   // floor dipped 1.6 mm early in an interval whose middle it cleared; with them 0.56 mm). In contact
   // mode one is enough (0.72 mm measured) and three cost 50% more time (5 m walk: 36 s instead of
@@ -292,7 +294,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   const int floor_samples = spec.mode == WalkingMode::Seed ? 3 * B : B;
   for (int k = 0; k + 1 < K; ++k)
     for (int b = 0; b < floor_samples; ++b) {
-      const double tau_b = (k + (b + 1.0) / (floor_samples + 1.0)) / (K - 1.0);
+      const double tau_b = inside(k, b, floor_samples);
       // with three samples per point, the middle one: (3j + 2) / (3B + 1) ≈ (j + 1) / (B + 1)
       const bool at_between_point = floor_samples == B || b % 3 == 1;
       const std::vector<Input> qin = {p->channel_at_tau(ph, Q, tau_b)};
@@ -352,7 +354,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       const bool on_node = s < K;
       const int k = on_node ? s : (s - K) / zmp_samples;
       const double tau_s =
-          on_node ? p->node_tau(ph, k) : (k + ((s - K) % zmp_samples + 1.0) / (zmp_samples + 1.0)) / (K - 1.0);
+          on_node ? p->node_tau(ph, k) : inside(k, (s - K) % zmp_samples, zmp_samples);
       if (on_node) items.push_back({"max torque", torque, body(k), ph.index, k});
       // The foot support region: the footprints of the points in contact. On a node, of the points
       // in contact on both sides of it (inside the stage): the ZMP of a spline with continuous q̈ is
