@@ -1,6 +1,7 @@
 #include "dynamics/points.hpp"
 
 #include <cassert>
+#include <stdexcept>
 
 namespace predyn {
 namespace {
@@ -56,12 +57,29 @@ void add_external_force(const Model& model, const Data& d, int joint, const Vec3
 
 void add_external_force_derivative(const Model& model, const Data& d, int joint, const Vec3& local,
                                    const Vec3& force, const Vec3& moment, Eigen::Ref<MatX> dtau_dq) {
+  if (force.isZero(0.0) && moment.isZero(0.0)) return;  // a point off the floor: nothing to add
   const Vec4 x = d.A[joint] * homogeneous(local);
+  // The chain from the point's joint to the root, with w_b = Z_b x per link and, per ancestor a,
+  // g_a = (Z_a)ᵀ₃ F, so that Fᵀ Z_a Z_b x = g_a · w_b is a 4-term dot product per pair (a, b) instead
+  // of a 3×4 by 4 product (this function was a sixth of a contact-mode walking solve).
+  constexpr int kMaxChain = 64;  // on the stack: no allocation in evaluation
+  Vec4 w[kMaxChain];
+  int chain[kMaxChain];
+  int depth = 0;
   for (int b = joint; b >= 0; b = model.joints[b].parent) {
-    const Vec4 Zbx = d.Z[b] * x;
-    for (int a = b; a >= 0; a = model.joints[a].parent) {
-      // Z_a Z_b x is ∂(Z_i x)/∂q_k for both orders of the pair (i, k) = (a, b) and (b, a).
-      const double v = force.dot(d.Z[a].topRows<3>() * Zbx);
+    if (depth == kMaxChain) throw std::invalid_argument("add_external_force_derivative: chain deeper than 64 joints");
+    chain[depth] = b;
+    w[depth] = d.Z[b] * x;
+    ++depth;
+  }
+  for (int ia = 0; ia < depth; ++ia) {
+    const int a = chain[ia];
+    const Vec4 g = d.Z[a].topRows<3>().transpose() * force;
+    // Z_a Z_b x is ∂(Z_i x)/∂q_k for both orders of the pair (i, k) = (a, b) and (b, a), with b = a
+    // or a descendant of it on the chain.
+    for (int ib = 0; ib <= ia; ++ib) {
+      const int b = chain[ib];
+      const double v = g.dot(w[ib]);
       dtau_dq(a, b) += v;
       if (a != b) {
         dtau_dq(b, a) += v;

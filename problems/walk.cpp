@@ -28,14 +28,14 @@ void append_row(MatX& m, const VecX& row) {
 }
 
 /// Forces (in newtons) at normalized time τ, linear between the transcription's force samples: the
-/// nodes and the between_node_points evenly spaced inside each node interval.
+/// nodes and the force_points evenly spaced inside each node interval.
 VecX forces_at(const WalkingStageProblem& st, const ocp::VecX& x, double tau) {
   const int nc = static_cast<int>(st.contact_points.size());
   VecX f = VecX::Zero(3 * nc);
   if (st.forces.index < 0) return f;
   const auto& p = *st.problem;
   const int K = p.num_nodes(st.phase);
-  const int B = st.forces_between.index >= 0 ? st.between_node_points : 0;
+  const int B = st.forces_between.index >= 0 ? st.force_points : 0;
   const double s = std::clamp(tau, 0.0, 1.0) * (K - 1);
   const int k = std::min(static_cast<int>(s), K - 2);
   const double u = (s - k) * (B + 1);  // position on the interval's B + 1 sub-intervals
@@ -86,7 +86,10 @@ struct StageSpline {
 /// ankle axes with a time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting
 /// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
 /// interval (measured: τ linear between the 10× samples with F = F_lin gave 4.9 rad, τ exact with
-/// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced).
+/// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced, 0.1 rad where
+/// 1 N m did). The transcription keeps such forces available with its force samples, the margins
+/// of WalkingStageSpec::min_normal_force and a heel rocker that ends before the other foot's
+/// toe-off (GaitParameters::heel_rocker).
 ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
                              const std::vector<StageSpline>& splines, double friction) {
   const int n = model.nq, S = static_cast<int>(tr.time.size());

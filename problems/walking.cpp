@@ -118,31 +118,33 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   const WalkingStage stage = spec.stage;
   // contact schedule of the stage (see the header) and the swing mid-times that get the clearance
   const double X = spec.start_x;
-  const double f = g.push_off;
+  const double f = g.push_off, hr = g.heel_rocker;
   if (!(f >= d - 1e-12 && f < 0.5 - 1e-12))
     bad(fmt::format("gait: the push-off fraction {} must lie in [double support {}, 0.5)", f, d));
+  if (!(hr > 0.0 && hr <= d + 1e-12))
+    bad(fmt::format("gait: the heel-rocker fraction {} must lie in (0, double support {}]", hr, d));
   using FC = FootContact;
   std::vector<ContactWindow> right, left;
   std::vector<double> swing_mid_right, swing_mid_left;
   switch (stage) {
     case WalkingStage::Normal:
-      right = {{0.0, d, X, FC::Heel}, {d, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot},
+      right = {{0.0, hr, X, FC::Heel}, {hr, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot},
                {1.0, 1.0, X + 2 * L, FC::Heel}};
-      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + d, X + L, FC::Heel}, {0.5 + d, 1.0 + d - f, X + L, FC::Flat},
+      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + hr, X + L, FC::Heel}, {0.5 + hr, 1.0 + d - f, X + L, FC::Flat},
               {1.0 + d - f, 1.0, X + L, FC::Forefoot}};
       swing_mid_left = {0.25 + 0.5 * d};
       swing_mid_right = {0.75 + 0.5 * d};
       break;
     case WalkingStage::Initial:  // from standing: the left foot rolls off its forefoot first
       right = {{0.0, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot}, {1.0, 1.0, X + s1 + L, FC::Heel}};
-      left = {{0.0, d, X, FC::Flat},           {d, 2 * d, X, FC::Forefoot},          {0.5, 0.5 + d, X + s1, FC::Heel},
-              {0.5 + d, 1.0 + d - f, X + s1, FC::Flat}, {1.0 + d - f, 1.0, X + s1, FC::Forefoot}};
+      left = {{0.0, d, X, FC::Flat},           {d, 2 * d, X, FC::Forefoot},          {0.5, 0.5 + hr, X + s1, FC::Heel},
+              {0.5 + hr, 1.0 + d - f, X + s1, FC::Flat}, {1.0 + d - f, 1.0, X + s1, FC::Forefoot}};
       swing_mid_left = {0.25 + d};
       swing_mid_right = {0.75 + 0.5 * d};
       break;
     case WalkingStage::Final:  // to standing: the left foot lands beside the right one
-      right = {{0.0, d, X, FC::Heel}, {d, 1.0, X, FC::Flat}};
-      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + d, X, FC::Heel}, {0.5 + d, 1.0, X, FC::Flat}};
+      right = {{0.0, hr, X, FC::Heel}, {hr, 1.0, X, FC::Flat}};
+      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + hr, X, FC::Heel}, {0.5 + hr, 1.0, X, FC::Flat}};
       swing_mid_left = {0.25 + 0.5 * d};
       break;
   }
@@ -286,7 +288,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   const int B = spec.between_node_points;
   // the b-th of `count` evenly spaced points inside node interval k, in stage time τ
   auto inside = [&](int k, int b, int count) { return (k + (b + 1.0) / (count + 1.0)) / (K - 1.0); };
-  auto between = [&](int k, int b) { return inside(k, b, B); };
+  const int BF = spec.mode == WalkingMode::Contact ? spec.force_points : 0;
+  auto force_sample = [&](int k, int b) { return inside(k, b, BF); };
   // In seed mode a moving foot gets 3 floor samples per between-node point (a heel just off the
   // floor dipped 1.6 mm early in an interval whose middle it cleared; with them 0.56 mm). In contact
   // mode one is enough (0.72 mm measured) and three cost 50% more time (5 m walk: 36 s instead of
@@ -413,8 +416,10 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     const double weight = model.total_mass * std::abs(model.gravity[2]);
     out.forces = p->add_node_variable(ph, "ground_force", 3 * nc, VecX::Constant(3 * nc, -kInf),
                                       VecX::Constant(3 * nc, kInf), VecX::Zero(3 * nc));
-    // Forces in body weights (see ContactTorqueTerm): zero off contact, F_z ∈ [0, 3] on contact;
-    // initial guess: the weight shared equally by the points in contact.
+    // Forces in body weights (see ContactTorqueTerm): zero off contact, F_z ∈ [f_min, 3] on contact;
+    // initial guess: the weight shared equally by the points in contact. f_min and the friction
+    // margin keep the forces inside the cones' interior (see WalkingStageSpec::min_normal_force).
+    const double f_min = spec.min_normal_force, mu_samples = g.friction * (1.0 - spec.friction_margin);
     // A point's force is zero on the node where its contact begins or ends (touch-down and lift-off
     // without impact): the forces are linear between the nodes, so a force on such a node would act
     // on the interval where the point is off the floor, and the smooth spline motion cannot follow a
@@ -436,7 +441,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       for (int c = 0; c < nc; ++c) {
         const int o = (k * nc + c) * 3;
         if (out.in_contact[k][c] && !switching(k, c)) {
-          flo.segment<3>(o) << -g.friction * 3, -g.friction * 3, 0.0;
+          flo.segment<3>(o) << -g.friction * 3, -g.friction * 3, f_min;
           fhi.segment<3>(o) << g.friction * 3, g.friction * 3, 3.0;
           f0[o + 2] = 1.0 / active;
         } else {
@@ -447,22 +452,22 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     }
     p->set_bounds(out.forces, flo, fhi);
     p->set_initial(out.forces, f0);
-    // Force samples inside each node interval (B per interval, stored on the interval's first node;
+    // Force samples inside each node interval (BF per interval, stored on the interval's first node;
     // the last node's are unused and zero): the balance holds there too, so the spline motion cannot
     // accelerate the body between the nodes without forces that the floor can give (measured: with
     // balance on the nodes only, the virtual joints' residual between them reached 1.5 kN). A point
     // carries force inside an interval only when both ends of it have it in contact.
-    if (B > 0) {
-      const int m = 3 * nc * B;
+    if (BF > 0) {
+      const int m = 3 * nc * BF;
       VecX blo = VecX::Zero(K * m), bhi = VecX::Zero(K * m), b0 = VecX::Zero(K * m);
       for (int k = 0; k + 1 < K; ++k) {
         int active = 0;
         for (int c = 0; c < nc; ++c) active += in_contact_inside(k, c) ? 1 : 0;
-        for (int b = 0; b < B; ++b)
+        for (int b = 0; b < BF; ++b)
           for (int c = 0; c < nc; ++c) {
             if (!in_contact_inside(k, c)) continue;
             const int o = k * m + (b * nc + c) * 3;
-            blo.segment<3>(o) << -g.friction * 3, -g.friction * 3, 0.0;
+            blo.segment<3>(o) << -g.friction * 3, -g.friction * 3, f_min;
             bhi.segment<3>(o) << g.friction * 3, g.friction * 3, 3.0;
             b0[o + 2] = 1.0 / active;
           }
@@ -472,7 +477,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       p->set_bounds(out.forces_between, blo, bhi);
       p->set_initial(out.forces_between, b0);
     }
-    out.between_node_points = B;
+    out.force_points = BF;
     std::vector<ContactTorqueTerm::Contact> cs;
     for (int c : contacts) cs.push_back({model.points[c].joint, model.points[c].position});
     std::vector<int> virtual_rows;
@@ -482,7 +487,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     auto torque = std::make_shared<ContactTorqueTerm>(model, cs, out.actuated, weight, spec.passive_torques);
     out.force_scale = weight;
     MatX pyramid(4, 3);
-    pyramid << 1, 0, -g.friction, -1, 0, -g.friction, 0, 1, -g.friction, 0, -1, -g.friction;
+    pyramid << 1, 0, -mu_samples, -1, 0, -mu_samples, 0, 1, -mu_samples, 0, -1, -mu_samples;
     auto cone = std::make_shared<LinearTerm>(pyramid, VecX::Zero(4),
                                              std::vector<std::string>{"+x friction", "-x friction", "+y friction",
                                                                       "-y friction"});
@@ -498,8 +503,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
                             {p->node_variable(out.forces, k, 3 * c, 3)}, VecX::Constant(4, -kInf), VecX::Zero(4),
                             ph.index, k);
       if (k + 1 == K) continue;
-      for (int b = 0; b < B; ++b) {
-        const double tb = between(k, b);
+      for (int b = 0; b < BF; ++b) {
+        const double tb = force_sample(k, b);
         std::vector<Input> inb = {p->channel_at_tau(ph, Q, tb), p->channel_at_tau(ph, QD, tb),
                                   p->channel_at_tau(ph, QDD, tb), p->node_variable(out.forces_between, k, 3 * nc * b, 3 * nc)};
         p->add_constraint("newton-euler balance between nodes", balance, inb, VecX::Zero(nv), VecX::Zero(nv), ph.index, k);

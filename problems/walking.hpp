@@ -51,6 +51,13 @@ struct GaitParameters {
   /// 60% − push_off of the gait cycle (healthy: ~31–40%, Perry & Burnfield 2010). The default, equal
   /// to the double support, keeps single support on a flat foot: the ZMP then has the whole foot.
   double push_off = 0.2;
+  /// Fraction of the stride from heel strike to foot flat (the heel rocker), in (0, double_support]:
+  /// healthy foot flat comes at ~8% of the cycle, before the other foot's toe-off at ~10% (Perry &
+  /// Burnfield 2010). Ending it before the toe-off matters to the dynamics: at a node where both
+  /// happen at once only the heel point may push (the forces on switching nodes are zero), so the
+  /// whole body balances on one point there and has no margin next to it (measured: the replay's
+  /// worst intervals were the two after such nodes).
+  double heel_rocker = 0.05;
 };
 
 struct WalkingStageSpec {
@@ -68,6 +75,25 @@ struct WalkingStageSpec {
   /// with f_z > 0. The default 9 is the interior of the report's 10×-finer check grid; 3 solves the
   /// normal stage ~2× faster and leaves the ZMP up to ~1.5 mm outside between the rows.
   int zmp_points = 9;
+  /// Contact mode: force samples inside each node interval (evenly spaced), each with its friction
+  /// pyramids, the virtual joints' balance and the torques in the cost. The forces are linear
+  /// between the samples.
+  int force_points = 3;
+  /// Contact mode: on every force sample (and node) each point that carries force pushes with at
+  /// least this many body weights, and its friction stays inside (1 − friction_margin) μ. The
+  /// margins keep the forces in the interior of the cones, so that forces balancing the motion
+  /// exist between the samples too: the replay takes such forces at every instant, with the full μ
+  /// (walk.cpp), and a loaded foot amplifies what stays unbalanced by ~e⁹ over an interval.
+  /// Measured replay deviation of the 5 m walk (bound 1e-3 rad), this machine:
+  ///   1 sample, no margins, heel rocker = double support: 0.12 rad (0.1–2.6 N m unbalanced);
+  ///   the same + ZMP rows inside the footprints instead of margins: 0.04, objective +50%;
+  ///   3 samples, f_min 0.02, 0.875 μ: 3.2e-5 with three floor rows, 1.4e-3 with one;
+  ///   3 samples, f_min 0.02, 0.75 μ: 7.7e-6; 2 samples, f_min 0.03, 0.7 μ: 8.8e-5 but 7.4e-3
+  ///   at 1.0 m/s (65 ms intervals); 3 samples, f_min 0.03, 0.7 μ (the defaults): 8.2e-6 at
+  ///   1.2 m/s and 1.4e-5 at 1.0 m/s. The normal stage's objective: 3.17 without the margins
+  ///   (inconsistent between the samples), 3.48–3.57 with them.
+  double min_normal_force = 0.03;
+  double friction_margin = 0.3;
   bool normalize_torques = true;     ///< cost max |τ_i| / limit_i instead of max |τ_i|
   /// Weight w of the smoothing cost ≈ w ∫ Σ_j q̈_j² dt (second differences of the control points,
   /// see build_walking_stage). The min-max cost is
@@ -100,10 +126,10 @@ struct WalkingStageProblem {
   std::unique_ptr<ocp::OcpProblem> problem;
   ocp::PhaseId phase;
   ocp::VariableId forces;            ///< contact mode: per-node forces (8 points × 3), else index −1
-  /// contact mode: forces at the between_node_points samples inside each node interval (stored on
-  /// the interval's first node, B × 8 points × 3), else index −1
+  /// contact mode: forces at the force_points samples inside each node interval (stored on the
+  /// interval's first node, B × 8 points × 3), else index −1
   ocp::VariableId forces_between{-1};
-  int between_node_points = 0;
+  int force_points = 0;
   double force_scale = 1.0;          ///< newtons per unit of the force variables (body weight)
   std::vector<PassiveJointTorque> passive_torques;  ///< the spec's, for the report and the replay
   ocp::VariableId torque_bound;      ///< the epigraph variable z

@@ -79,17 +79,33 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
     if (!(v > lo && v <= hi)) r.fail(node[key], fmt::format("{}: expected a value in ({}, {}], got {}", key, lo, hi, v));
   };
   if (const YAML::Node g = root["gait"]; YamlReader::present(g)) {
-    r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "clearance", "friction", "first_step"}, "gait");
+    r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction",
+                     "first_step"}, "gait");
     positive(g, "step_length", s.gait.step_length, 0.0, 2.0);
     positive(g, "speed", s.gait.speed, 0.0, 5.0);
     positive(g, "double_support", s.gait.double_support, 0.0, 0.45);
     positive(g, "push_off", s.gait.push_off, 0.0, 0.45);
+    positive(g, "heel_rocker", s.gait.heel_rocker, 0.0, 0.45);
     if (YamlReader::present(g["clearance"])) s.gait.clearance = r.number(g["clearance"], "clearance");
     positive(g, "friction", s.gait.friction, 0.0, 5.0);
     positive(g, "first_step", s.first_step, 0.0, 2.0);
   }
   if (const YAML::Node t = root["transcription"]; YamlReader::present(t)) {
-    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points"}, "transcription");
+    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points", "force_points",
+                     "min_normal_force", "friction_margin"}, "transcription");
+    if (YamlReader::present(t["force_points"])) s.force_points = r.integer(t["force_points"], "force_points", 0, 20);
+    if (YamlReader::present(t["min_normal_force"])) {
+      s.min_normal_force = r.number(t["min_normal_force"], "min_normal_force");
+      if (!(s.min_normal_force >= 0.0 && s.min_normal_force < 0.25))
+        r.fail(t["min_normal_force"],
+               fmt::format("min_normal_force: expected body weights in [0, 0.25), got {}", s.min_normal_force));
+    }
+    if (YamlReader::present(t["friction_margin"])) {
+      s.friction_margin = r.number(t["friction_margin"], "friction_margin");
+      if (!(s.friction_margin >= 0.0 && s.friction_margin < 1.0))
+        r.fail(t["friction_margin"],
+               fmt::format("friction_margin: expected a fraction of mu in [0, 1), got {}", s.friction_margin));
+    }
     if (YamlReader::present(t["between_node_points"]))
       s.between_node_points = r.integer(t["between_node_points"], "between_node_points", 0, 20);
     if (YamlReader::present(t["zmp_points"])) s.zmp_points = r.integer(t["zmp_points"], "zmp_points", 0, 50);

@@ -22,6 +22,7 @@ WalkingStageSpec small_spec(WalkingMode mode) {
   WalkingStageSpec s;
   s.mode = mode;
   s.nodes = 11;  // phase boundaries 0.1, 0.5, 0.6 fall on nodes of 11
+  s.gait.heel_rocker = 0.1;  // the default 0.05 needs nodes every 0.05
   s.control_points = 8;
   return s;
 }
@@ -93,6 +94,9 @@ TEST(WalkingStage, RejectsInconsistentSettings) {
   s.gait.push_off = 0.05;  // shorter than the double support
   EXPECT_THROW(build_walking_stage(model, s), std::invalid_argument);
   s = small_spec(WalkingMode::Seed);
+  s.gait.heel_rocker = 0.2;  // longer than the double support
+  EXPECT_THROW(build_walking_stage(model, s), std::invalid_argument);
+  s = small_spec(WalkingMode::Seed);
   s.stage = WalkingStage::Initial;
   EXPECT_THROW(build_walking_stage(model, s), std::invalid_argument);
   const Model arm = load_shipped_or_random("planar_arm_2link.yaml");
@@ -147,10 +151,48 @@ TEST(WalkingStage, ContactForcesVanishWhereContactBeginsOrEnds) {
   EXPECT_GT(fz_max(5, 1), 0.0);
   ASSERT_GE(w.forces_between.index, 0);
   const int ob = p.variable_offset(w.forces_between);
-  auto between_fz_max = [&](int k, int c) { return hi[ob + (k * nc + c) * 3 + 2]; };  // B = 1
+  auto between_fz_max = [&](int k, int c) { return hi[ob + k * nc * 3 * w.force_points + c * 3 + 2]; };  // first sample
   EXPECT_GT(between_fz_max(0, 0), 0.0);  // heel in contact on nodes 0 and 1
   EXPECT_EQ(between_fz_max(6, 1), 0.0);  // right met1 off after toe-off
   EXPECT_EQ(between_fz_max(4, 0), 0.0);  // heel off after heel-off
+}
+
+TEST(WalkingStage, HeelRockerEndsBeforeTheOtherToeOffAndSamplesKeepMargins) {
+  // The default schedule on 21 nodes (every 0.05 of the stride): the right foot is flat at node 1
+  // while the left forefoot still pushes, and the left toe-off comes at node 2. Loaded points push
+  // with at least min_normal_force on the nodes and samples; the pyramids use (1 − margin) μ.
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkingStageSpec s;
+  s.mode = WalkingMode::Contact;
+  s.control_points = 12;
+  WalkingStageProblem w = build_walking_stage(model, s);
+  EXPECT_TRUE(w.foot_mode[0][0] == FootContact::Heel);
+  EXPECT_TRUE(w.foot_mode[1][0] == FootContact::Flat && w.foot_mode[1][1] == FootContact::Forefoot);
+  EXPECT_TRUE(w.foot_mode[2][0] == FootContact::Flat && w.foot_mode[3][1] == FootContact::Swing);
+  EXPECT_EQ(w.force_points, s.force_points);
+  auto& p = *w.problem;
+  VecX lo(p.num_variables()), hi(p.num_variables()), glo(p.num_constraints()), ghi(p.num_constraints());
+  p.bounds(lo, hi, glo, ghi);
+  const int off = p.variable_offset(w.forces), nc = 8;
+  EXPECT_EQ(hi[off + (1 * nc + 4) * 3 + 2], 0.0);                 // left heel off on the forefoot
+  EXPECT_EQ(lo[off + (1 * nc + 5) * 3 + 2], s.min_normal_force);  // left met1 pushing at node 1
+  EXPECT_EQ(lo[off + (1 * nc + 1) * 3 + 2], 0.0);                 // right met1 lands at node 1: zero
+  EXPECT_EQ(hi[off + (1 * nc + 1) * 3 + 2], 0.0);
+  const int ob = p.variable_offset(w.forces_between);
+  EXPECT_EQ(lo[ob + 1 * nc * 3 * w.force_points + 1 * 3 + 2], s.min_normal_force);  // right met1 inside interval 1
+  // a force on a pyramid edge of the full μ violates the samples' narrower pyramid
+  int cone_row = -1;
+  for (int r = 0; r < p.num_constraints() && cone_row < 0; ++r)
+    if (p.constraint_row_info(r).term_name == "friction cone left_met1") cone_row = r;
+  ASSERT_GE(cone_row, 0);
+  VecX x(p.num_variables()), g(p.num_constraints());
+  p.initial_guess(x);
+  const int f = off + (0 * nc + 5) * 3;  // left met1 on node 0 (the first cone row's instance)
+  x[f] = s.gait.friction * 0.5;
+  x[f + 1] = 0.0;
+  x[f + 2] = 0.5;
+  p.constraints(x, g);
+  EXPECT_NEAR(g[cone_row], s.gait.friction * 0.5 * s.friction_margin, 1e-12);  // +x row: f_x − 0.7 μ f_z
 }
 
 TEST(WalkingFiles, WholeBodyStagesHoldTheUpperBody) {
@@ -165,7 +207,7 @@ TEST(WalkingFiles, WholeBodyStagesHoldTheUpperBody) {
   EXPECT_EQ(static_cast<int>(w.actuated.size()), 14);
 }
 
-TEST(WalkingFiles, SeedZmpPointsAreReadAndAddRows) {
+TEST(WalkingFiles, SamplingKeysAreReadAndCheckedAndZmpPointsAddRows) {
   namespace fs = std::filesystem;
   const std::string src = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml";
   std::ifstream in(src);
@@ -177,21 +219,37 @@ TEST(WalkingFiles, SeedZmpPointsAreReadAndAddRows) {
   ASSERT_NE(text.find(key), std::string::npos);
   const fs::path dir = fs::temp_directory_path() / "predyn_test_walking_zmp_points";
   fs::create_directories(dir);
-  auto write_with = [&](const std::string& value) {
+  int written = 0;
+  // the normal file with `name: value` as the transcription's first key (and its own line of that
+  // key, if any, removed)
+  auto write_key = [&](const std::string& name, const std::string& value) {
     std::string t = text;
-    t.insert(t.find(key) + key.size(), "  zmp_points: " + value + "\n");
-    const fs::path f = dir / ("normal_" + value + ".yaml");
+    if (const size_t at = t.find("\n  " + name + ":"); at != std::string::npos) t.erase(at, t.find('\n', at + 1) - at);
+    t.insert(t.find(key) + key.size(), "  " + name + ": " + value + "\n");
+    const fs::path f = dir / ("normal_" + std::to_string(written++) + ".yaml");
     std::ofstream(f) << t;
     return f.string();
   };
+  auto write_with = [&](const std::string& value) { return write_key("zmp_points", value); };
   EXPECT_EQ(load_walking_stage_file(write_with("3")).spec.zmp_points, 3);
-  try {
-    load_walking_stage_file(write_with("-1"));
-    ADD_FAILURE() << "zmp_points: -1 was accepted";
-  } catch (const InputError& e) {
-    EXPECT_GT(e.line(), 0);
-    EXPECT_NE(std::string(e.what()).find("zmp_points"), std::string::npos) << e.what();
-  }
+  auto rejected = [&](const std::string& name, const std::string& value) {
+    try {
+      load_walking_stage_file(write_key(name, value));
+      ADD_FAILURE() << name << ": " << value << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_GT(e.line(), 0);
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  rejected("zmp_points", "-1");
+  // the contact mode's sampling keys
+  rejected("force_points", "-2");
+  rejected("min_normal_force", "0.5");
+  rejected("friction_margin", "1.0");
+  const WalkingStageFile read = load_walking_stage_file(write_key("friction_margin", "0.2"));
+  EXPECT_EQ(read.spec.friction_margin, 0.2);
+  EXPECT_EQ(read.spec.force_points, 3);  // the shipped file's
+  EXPECT_EQ(read.spec.gait.heel_rocker, 0.05);
   fs::remove_all(dir);
   // every extra point adds one ZMP instance per interval (support rows and the f_z row)
   const Model model = load_shipped_or_random("lower_body_18dof.yaml");

@@ -12,10 +12,14 @@ gait:
   clearance: 0.02            # m, lowest swing-foot point at mid-swing
   friction: 0.8              # shoe on floor
   push_off: 0.2              # forefoot rocker: heel-off at 40% of the gait cycle (healthy ~31-40%)
+  heel_rocker: 0.05          # heel strike to foot flat (healthy ~8% of the cycle, before the other toe-off)
 transcription:
   degree: 4
   control_points: 28         # per joint profile
-  nodes: 21                  # contact switches (multiples of 0.1 of the stride) fall on nodes
+  nodes: 21                  # contact switches (multiples of 0.05 of the stride) fall on nodes
+  force_points: 3            # contact mode: force samples inside each node interval
+  min_normal_force: 0.03     # contact mode: body weights at least, per loaded point on each sample
+  friction_margin: 0.3       # contact mode: the samples' friction within (1 - 0.3) mu
 cost:
   normalize_by_torque_limits: true
   smoothing: 1.0e-3          # + w * integral |qdd|^2 dt: picks the smooth motion among equal max torques
