@@ -1,7 +1,8 @@
 // Time to solve the normal walking stride of lower_body_18dof from the standing initial guess
 // (problems/walking/normal.yaml's transcription), per dynamics mode and Hessian mode: the kinematic
 // warm start and the stage itself, as `predyn walk` does. One solve per repetition; the counters
-// report Ipopt iterations (both solves, and the warm start's) and the final objective.
+// report Ipopt iterations (both solves, and the warm start's) and the final objective. threads: the
+// Hessian's finite-difference sweeps on one thread or two (ocp::OcpProblem::set_hessian_threads).
 //   bench_walking --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -18,7 +19,8 @@ using namespace predyn;
 namespace {
 
 void solve_normal_stride(benchmark::State& state, const std::string& file_path, WalkingMode mode,
-                         solvers::HessianMode hessian) {
+                         solvers::HessianMode hessian, int threads = 2) {
+  ocp::OcpProblem::set_default_hessian_threads(threads);
   const WalkingStageFile file = load_walking_stage_file(file_path);
   WalkingStageSpec spec = file.spec;
   spec.mode = mode;
@@ -36,7 +38,8 @@ void solve_normal_stride(benchmark::State& state, const std::string& file_path, 
 void BM_NormalStride(benchmark::State& state) {
   solve_normal_stride(state, PREDYN_WALKING_DIR "/normal.yaml",
                       state.range(0) == 0 ? WalkingMode::Seed : WalkingMode::Contact,
-                      state.range(1) == 0 ? solvers::HessianMode::Exact : solvers::HessianMode::Lbfgs);
+                      state.range(1) == 0 ? solvers::HessianMode::Exact : solvers::HessianMode::Lbfgs,
+                      static_cast<int>(state.range(2)));
 }
 
 /// The same stage on whole_body_55dof with its upper body held (problems/walking/whole_body/).
@@ -48,8 +51,8 @@ void BM_NormalStrideWholeBody(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_NormalStride)
-    ->ArgsProduct({{0, 1}, {0, 1}})
-    ->ArgNames({"contact", "lbfgs"})
+    ->ArgsProduct({{0, 1}, {0, 1}, {2, 1}})
+    ->ArgNames({"contact", "lbfgs", "threads"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

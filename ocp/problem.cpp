@@ -3,10 +3,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cassert>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <unordered_map>
 
 #include "ocp/terms.hpp"
@@ -451,19 +457,134 @@ VariableId OcpProblem::add_minmax_epigraph(const std::string& name, const std::v
                                     VecX::Constant(1, initial_bound));
   add_cost(name, std::make_shared<LinearTerm>(MatX::Ones(1, 1), VecX::Zero(1)), {variable(z)}, weight);
   for (const EpigraphItem& it : items) {
-    auto epi = std::make_shared<EpigraphTerm>(it.term, weights, lower_weights);
+    const int c = static_cast<int>(it.constraint_lower.size());
+    if (it.constraint_upper.size() != c)
+      throw std::invalid_argument(fmt::format("epigraph item '{}': {} lower and {} upper constraint bounds", it.name, c,
+                                              it.constraint_upper.size()));
+    auto epi = std::make_shared<EpigraphTerm>(it.term, weights, lower_weights, c);
     std::vector<Input> in = it.inputs;
     in.push_back(variable(z));
-    const int m = epi->num_outputs();
-    // rows: w∘f − z ≤ 0 and w∘f + z ≥ 0
-    VecX lo(m), hi(m);
-    lo.head(m / 2).setConstant(-inf);
-    hi.head(m / 2).setZero();
-    lo.tail(m / 2).setZero();
-    hi.tail(m / 2).setConstant(inf);
+    const int m = (epi->num_outputs() - c) / 2;
+    // rows: the constraint's, then w∘f − z ≤ 0 and w∘f + z ≥ 0
+    VecX lo(c + 2 * m), hi(c + 2 * m);
+    lo.head(c) = it.constraint_lower;
+    hi.head(c) = it.constraint_upper;
+    lo.segment(c, m).setConstant(-inf);
+    hi.segment(c, m).setZero();
+    lo.tail(m).setZero();
+    hi.tail(m).setConstant(inf);
     add_constraint(it.name.empty() ? name : it.name, epi, in, lo, hi, it.phase, it.node);
   }
   return z;
+}
+
+// ======================= the Hessian's second thread =======================
+
+/// A thread that waits for a Hessian evaluation, sweeps its share and reports back. Handing over
+/// and back uses a mutex and a condition variable only (no allocation).
+struct OcpProblem::HessianWorker {
+  std::thread thread;
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool pending = false, stop = false;
+  std::exception_ptr error;
+  const double* x = nullptr;
+  const double* lambda = nullptr;
+  double sigma = 0.0;
+};
+
+namespace {
+std::atomic<int> g_default_hessian_threads{std::thread::hardware_concurrency() >= 2 ? 2 : 1};
+}  // namespace
+
+OcpProblem::OcpProblem() : hessian_threads_(g_default_hessian_threads.load()) {}
+
+void OcpProblem::set_default_hessian_threads(int threads) {
+  if (threads != 1 && threads != 2)
+    throw std::invalid_argument(fmt::format("set_default_hessian_threads: expected 1 or 2 threads, got {}", threads));
+  g_default_hessian_threads = threads;
+}
+
+OcpProblem::~OcpProblem() {
+  if (!worker_) return;
+  {
+    std::lock_guard<std::mutex> lock(worker_->mutex);
+    worker_->stop = true;
+  }
+  worker_->cv.notify_all();
+  worker_->thread.join();
+}
+
+void OcpProblem::set_hessian_threads(int threads) {
+  check_mutable();
+  if (threads != 1 && threads != 2)
+    throw std::invalid_argument(fmt::format("set_hessian_threads: expected 1 or 2 threads, got {}", threads));
+  hessian_threads_ = threads;
+}
+
+void OcpProblem::start_hessian_worker() {
+  on_worker_.assign(instances_.size(), 0);
+  if (hessian_threads_ < 2) return;
+  // Greedy split of the input-space instances by their sweep cost (swept inputs × inputs, a proxy
+  // for one Jacobian's work); only instances whose term clones can go to the second thread.
+  std::unordered_map<const Term*, std::shared_ptr<Term>> clone_of;
+  double load_main = 0.0, load_worker = 0.0;
+  std::vector<int> candidates;
+  for (const HessianGroup& grp : hess_groups_)
+    for (int ii : grp.input_space) candidates.push_back(ii);
+  for (int ii : candidates) {
+    const Instance& inst = instances_[ii];
+    int swept = 0;
+    for (bool lin : inst.linear_in) swept += lin ? 0 : 1;
+    const double cost = static_cast<double>(swept) * inst.term->num_inputs();
+    if (load_worker >= load_main) {
+      load_main += cost;
+      continue;
+    }
+    auto it = clone_of.find(inst.term.get());
+    if (it == clone_of.end()) it = clone_of.emplace(inst.term.get(), inst.term->clone()).first;
+    if (!it->second) {
+      load_main += cost;
+      continue;
+    }
+    on_worker_[ii] = 1;
+    worker_instances_.push_back(ii);
+    worker_terms_.push_back(it->second);
+    load_worker += cost;
+  }
+  if (worker_instances_.size() < 2) {  // not worth a thread
+    std::fill(on_worker_.begin(), on_worker_.end(), 0);
+    worker_instances_.clear();
+    worker_terms_.clear();
+    return;
+  }
+  worker_values_ = VecX::Zero(hess_.size());
+  worker_ = std::make_unique<HessianWorker>();
+  HessianWorker* w = worker_.get();
+  w->thread = std::thread([this, w] {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(w->mutex);
+      w->cv.wait(lock, [w] { return w->pending || w->stop; });
+      if (w->stop) return;
+      lock.unlock();
+      try {
+        worker_share(w->x, w->sigma, w->lambda);
+      } catch (...) {
+        w->error = std::current_exception();
+      }
+      lock.lock();
+      w->pending = false;
+      lock.unlock();
+      w->cv.notify_all();
+    }
+  });
+}
+
+void OcpProblem::worker_share(const double* x, double sigma, const double* lambda) {
+  const Eigen::Map<const VecX> xm(x, nvar_), lm(lambda, ncon_);
+  worker_values_.setZero();
+  for (size_t i = 0; i < worker_instances_.size(); ++i)
+    input_space_hessian(instances_[worker_instances_[i]], *worker_terms_[i], h_worker_, xm, sigma, lm, worker_values_);
 }
 
 // ======================= finalize =======================
@@ -571,10 +692,12 @@ void OcpProblem::finalize() {
       max_out = std::max(max_out, m);
     }
   }
-  h_in_ = h_gp_ = h_gm_ = VecX::Zero(max_in);
-  h_out_ = VecX::Zero(max_out);
-  h_J_ = MatX::Zero(max_out, max_in);
-  h_H_ = MatX::Zero(max_in, max_in);
+  for (HessianScratch* s : {&h_main_, &h_worker_}) {
+    s->in = s->gp = s->gm = VecX::Zero(max_in);
+    s->out = VecX::Zero(max_out);
+    s->J = MatX::Zero(max_out, max_in);
+    s->H = MatX::Zero(max_in, max_in);
+  }
   // affine instances: Jacobian once (it does not depend on x)
   jac_cache_ = VecX::Zero(jac_.size());
   for (Instance& inst : instances_)
@@ -586,6 +709,7 @@ void OcpProblem::finalize() {
     }
   x_work_ = x_init_;
   finalized_ = true;
+  start_hessian_worker();
 }
 
 // ======================= evaluation =======================
@@ -692,9 +816,25 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
   ++counts.hessian;
   values.setZero();
   x_work_ = x;
+  // The second thread sweeps its instances into its own sums while this one does the rest. x and
+  // λ are read through plain pointers: Ipopt's arrays, contiguous.
+  HessianWorker* w = worker_.get();
+  if (w) {
+    assert(x.innerStride() == 1 && lambda.innerStride() == 1);
+    {
+      std::lock_guard<std::mutex> lock(w->mutex);
+      w->x = x.data();
+      w->lambda = lambda.data();
+      w->sigma = sigma;
+      w->error = nullptr;
+      w->pending = true;
+    }
+    w->cv.notify_all();
+  }
   const double base = std::cbrt(std::numeric_limits<double>::epsilon());
   for (HessianGroup& grp : hess_groups_) {
-    for (int ii : grp.input_space) input_space_hessian(instances_[ii], x, sigma, lambda, values);
+    for (int ii : grp.input_space)
+      if (!on_worker_[ii]) input_space_hessian(instances_[ii], *instances_[ii].term, h_main_, x, sigma, lambda, values);
     bool active = false;
     for (int ii : grp.instances) {
       const Instance& inst = instances_[ii];
@@ -728,11 +868,17 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
       }
     }
   }
+  if (w) {
+    std::unique_lock<std::mutex> lock(w->mutex);
+    w->cv.wait(lock, [w] { return !w->pending; });
+    if (w->error) std::rethrow_exception(w->error);
+    values += worker_values_;
+  }
 }
 
-void OcpProblem::input_space_hessian(Instance& inst, ConstVecRef x, double sigma, ConstVecRef lambda,
-                                     VecRef values) {
-  const int n_in = inst.term->num_inputs(), m = inst.term->num_outputs();
+void OcpProblem::input_space_hessian(Instance& inst, Term& term, HessianScratch& s, ConstVecRef x, double sigma,
+                                     ConstVecRef lambda, VecRef values) {
+  const int n_in = term.num_inputs(), m = term.num_outputs();
   double scale = 1.0;  // σ·weight for costs
   if (inst.is_cost) {
     if (sigma == 0.0) return;
@@ -741,16 +887,16 @@ void OcpProblem::input_space_hessian(Instance& inst, ConstVecRef x, double sigma
     return;
   }
   gather(inst, x);
-  auto u = h_in_.head(n_in);
+  auto u = s.in.head(n_in);
   u = inst.in;
-  auto J = h_J_.topLeftCorner(m, n_in);
-  auto out = h_out_.head(m);
-  auto H = h_H_.topLeftCorner(n_in, n_in);
+  auto J = s.J.topLeftCorner(m, n_in);
+  auto out = s.out.head(m);
+  auto H = s.H.topLeftCorner(n_in, n_in);
   const double base = std::cbrt(std::numeric_limits<double>::epsilon());
   // ∇_u (λᵀ f(u)) at u ± h e_i: columns of the input-space Hessian
   auto gradient = [&](VecX& g) {
     J.setZero();
-    inst.term->jacobian(u, out, J);
+    term.jacobian(u, out, J);
     if (inst.is_cost) g.head(n_in) = scale * J.row(0).transpose();
     else g.head(n_in).noalias() = J.transpose() * lambda.segment(inst.row0, m);
   };
@@ -762,12 +908,12 @@ void OcpProblem::input_space_hessian(Instance& inst, ConstVecRef x, double sigma
     const double u0 = u[i], h = base * std::max(1.0, std::abs(u0));
     u[i] = u0 + h;
     const double hp = u[i] - u0;
-    gradient(h_gp_);
+    gradient(s.gp);
     u[i] = u0 - h;
     const double hm = u0 - u[i];
-    gradient(h_gm_);
+    gradient(s.gm);
     u[i] = u0;
-    H.col(i) = (h_gp_.head(n_in) - h_gm_.head(n_in)) / (hp + hm);
+    H.col(i) = (s.gp.head(n_in) - s.gm.head(n_in)) / (hp + hm);
   }
   // H_x = Wᵀ H_in W with W the constant input map (each input a short sum of coeff · x[var]);
   // symmetrized, lower triangle of the group's block.

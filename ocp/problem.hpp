@@ -62,9 +62,18 @@ struct Input {
 
 class OcpProblem : public Nlp {
  public:
-  OcpProblem() = default;
+  OcpProblem();
+  ~OcpProblem() override;  // stops the Hessian's second thread
   OcpProblem(const OcpProblem&) = delete;
   OcpProblem& operator=(const OcpProblem&) = delete;
+
+  /// Threads that share the Hessian's finite-difference sweeps: 1 (the calling thread only) or 2
+  /// (default where the machine has two cores). The second thread sweeps the instances whose terms
+  /// can be cloned (Term::clone), each clone with its own workspace; it is started by finalize()
+  /// and waits between evaluations, so evaluation still allocates nothing. Before finalize().
+  void set_hessian_threads(int threads);
+  /// The thread count problems constructed from now on start with (1 or 2; benchmarks compare them).
+  static void set_default_hessian_threads(int threads);
 
   // ---------------- variables ----------------
   VariableId add_variable(const std::string& name, int size, const VecX& lower, const VecX& upper,
@@ -131,6 +140,9 @@ class OcpProblem : public Nlp {
     std::shared_ptr<Term> term;
     std::vector<Input> inputs;
     int phase = -1, node = -1;
+    /// Bounds of the term's first rows when they are a constraint rather than part of the min-max
+    /// (EpigraphTerm's constraint_rows; empty: none).
+    VecX constraint_lower = VecX(), constraint_upper = VecX();
   };
   VariableId add_minmax_epigraph(const std::string& name, const std::vector<EpigraphItem>& items, const VecX& weights,
                                  double weight = 1.0, double initial_bound = 1.0, const VecX& lower_weights = VecX());
@@ -251,10 +263,24 @@ class OcpProblem : public Nlp {
   VecX jac_cache_;            // values of affine instances
   std::vector<int> row_owner_;  // constraint row → instance
   VecX x_work_;               // perturbed copy of x for the Hessian
-  // input-space Hessian scratch, sized for the largest term
-  VecX h_in_, h_gp_, h_gm_, h_out_;
-  MatX h_J_, h_H_;
-  void input_space_hessian(Instance& inst, ConstVecRef x, double sigma, ConstVecRef lambda, VecRef values);
+  // input-space Hessian scratch, sized for the largest term: one per thread
+  struct HessianScratch {
+    VecX in, gp, gm, out;
+    MatX J, H;
+  };
+  HessianScratch h_main_, h_worker_;
+  void input_space_hessian(Instance& inst, Term& term, HessianScratch& s, ConstVecRef x, double sigma,
+                           ConstVecRef lambda, VecRef values);
+  // the second thread: its instances (input space only), their terms' clones and its own sums
+  int hessian_threads_ = 1;
+  std::vector<char> on_worker_;               // per instance
+  std::vector<int> worker_instances_;
+  std::vector<std::shared_ptr<Term>> worker_terms_;  // per instance of worker_instances_
+  VecX worker_values_;
+  struct HessianWorker;
+  std::unique_ptr<HessianWorker> worker_;
+  void start_hessian_worker();
+  void worker_share(const double* x, double sigma, const double* lambda);
 };
 
 }  // namespace predyn::ocp

@@ -7,6 +7,7 @@
 /// it never owns a model.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,9 @@ class Term {
   /// inputs, e.g. contact forces in τ − Jᵀ F): the Hessian needs no finite-difference sweep over
   /// them. Empty = none.
   virtual std::vector<bool> linear_inputs() const { return {}; }
+  /// A copy with its own workspace, for a second thread (the layer's Hessian sweeps run on two), or
+  /// null when the term cannot be copied: its instances then stay on the calling thread.
+  virtual std::shared_ptr<Term> clone() const { return nullptr; }
   /// Name of output row r for reports (default "r").
   virtual std::string output_name(int r) const { return std::to_string(r); }
 };

@@ -141,46 +141,55 @@ void SumOfSquaresTerm::jacobian(ConstVec in, OutVec out, OutMat J) {
   J.row(0).noalias() = wf_.transpose() * J_;
 }
 
-EpigraphTerm::EpigraphTerm(std::shared_ptr<Term> inner, VecX weights, VecX lower_weights)
-    : inner_(std::move(inner)), w_(std::move(weights)), wl_(std::move(lower_weights)) {
-  const int m = inner_->num_outputs();
+EpigraphTerm::EpigraphTerm(std::shared_ptr<Term> inner, VecX weights, VecX lower_weights, int constraint_rows)
+    : inner_(std::move(inner)), c_(constraint_rows), w_(std::move(weights)), wl_(std::move(lower_weights)) {
+  if (c_ < 0 || c_ >= inner_->num_outputs())
+    throw std::invalid_argument(fmt::format("epigraph of '{}': {} constraint rows of {} outputs", inner_->type(), c_,
+                                            inner_->num_outputs()));
+  const int m = inner_->num_outputs() - c_;
   if (w_.size() == 1 && m > 1) w_ = VecX::Constant(m, w_[0]);
   if (wl_.size() == 0) wl_ = w_;
   if (wl_.size() == 1 && m > 1) wl_ = VecX::Constant(m, wl_[0]);
   if (w_.size() != m || wl_.size() != m)
     throw std::invalid_argument(fmt::format("epigraph of '{}': {} and {} weights for {} outputs", inner_->type(),
                                             w_.size(), wl_.size(), m));
-  f_ = VecX::Zero(m);
-  J_ = MatX::Zero(m, inner_->num_inputs());
+  f_ = VecX::Zero(inner_->num_outputs());
+  J_ = MatX::Zero(inner_->num_outputs(), inner_->num_inputs());
 }
 
 void EpigraphTerm::evaluate(ConstVec in, OutVec out) {
-  const int n = inner_->num_inputs(), m = inner_->num_outputs();
+  const int n = inner_->num_inputs(), m = inner_->num_outputs() - c_;
   inner_->evaluate(in.head(n), f_);
   const double z = in[n];
-  out.head(m) = w_.cwiseProduct(f_).array() - z;
-  out.tail(m) = wl_.cwiseProduct(f_).array() + z;
+  out.head(c_) = f_.head(c_);
+  out.segment(c_, m) = w_.cwiseProduct(f_.tail(m)).array() - z;
+  out.tail(m) = wl_.cwiseProduct(f_.tail(m)).array() + z;
 }
 
 void EpigraphTerm::jacobian(ConstVec in, OutVec out, OutMat J) {
-  const int n = inner_->num_inputs(), m = inner_->num_outputs();
+  const int n = inner_->num_inputs(), m = inner_->num_outputs() - c_;
   J_.setZero();
   inner_->jacobian(in.head(n), f_, J_);
   const double z = in[n];
-  out.head(m) = w_.cwiseProduct(f_).array() - z;
-  out.tail(m) = wl_.cwiseProduct(f_).array() + z;
-  J.topLeftCorner(m, n) = w_.asDiagonal() * J_;
-  J.bottomLeftCorner(m, n) = wl_.asDiagonal() * J_;
-  J.col(n).head(m).setConstant(-1.0);
+  out.head(c_) = f_.head(c_);
+  out.segment(c_, m) = w_.cwiseProduct(f_.tail(m)).array() - z;
+  out.tail(m) = wl_.cwiseProduct(f_.tail(m)).array() + z;
+  J.topLeftCorner(c_, n) = J_.topRows(c_);
+  J.col(n).head(c_).setZero();
+  J.block(c_, 0, m, n) = w_.asDiagonal() * J_.bottomRows(m);
+  J.bottomLeftCorner(m, n) = wl_.asDiagonal() * J_.bottomRows(m);
+  J.col(n).segment(c_, m).setConstant(-1.0);
   J.col(n).tail(m).setConstant(1.0);
 }
 
 Pattern EpigraphTerm::pattern() const {
-  const int n = inner_->num_inputs(), m = inner_->num_outputs();
-  Pattern p = Pattern::Constant(2 * m, n + 1, true);
+  const int n = inner_->num_inputs(), m = inner_->num_outputs() - c_;
+  Pattern p = Pattern::Constant(c_ + 2 * m, n + 1, true);
   const Pattern ip = inner_->pattern();
-  p.topLeftCorner(m, n) = ip;
-  p.bottomLeftCorner(m, n) = ip;
+  p.topLeftCorner(c_, n) = ip.topRows(c_);
+  p.col(n).head(c_).setConstant(false);
+  p.block(c_, 0, m, n) = ip.bottomRows(m);
+  p.bottomLeftCorner(m, n) = ip.bottomRows(m);
   return p;
 }
 
@@ -192,8 +201,9 @@ std::vector<bool> EpigraphTerm::linear_inputs() const {
 }
 
 std::string EpigraphTerm::output_name(int r) const {
-  const int m = inner_->num_outputs();
-  return fmt::format("{} {}", inner_->output_name(r % m), r < m ? "upper" : "lower");
+  if (r < c_) return inner_->output_name(r);
+  const int m = inner_->num_outputs() - c_, e = r - c_;
+  return fmt::format("{} {}", inner_->output_name(c_ + e % m), e < m ? "upper" : "lower");
 }
 
 CollocationDefect::CollocationDefect(std::shared_ptr<Term> ode, int nx, int nu, int intervals, bool hs,
@@ -300,5 +310,24 @@ Pattern DoubleIntegratorOde::pattern() const {
   for (int i = 0; i < 2 * n_; ++i) p(i, n_ + i) = true;
   return p;
 }
+
+
+// ---- clones for the Hessian's second thread: the wrapper copied, its inner term cloned ----
+namespace {
+template <class Wrapper>
+std::shared_ptr<Term> clone_wrapper(const Wrapper& self, const std::shared_ptr<Term>& inner,
+                                    std::shared_ptr<Term> Wrapper::*member) {
+  std::shared_ptr<Term> c = inner->clone();
+  if (!c) return nullptr;
+  auto copy = std::make_shared<Wrapper>(self);
+  (*copy).*member = std::move(c);
+  return copy;
+}
+}  // namespace
+
+std::shared_ptr<Term> AffineOfTerm::clone() const { return clone_wrapper(*this, inner_, &AffineOfTerm::inner_); }
+std::shared_ptr<Term> SumOfSquaresTerm::clone() const { return clone_wrapper(*this, inner_, &SumOfSquaresTerm::inner_); }
+std::shared_ptr<Term> EpigraphTerm::clone() const { return clone_wrapper(*this, inner_, &EpigraphTerm::inner_); }
+std::shared_ptr<Term> CollocationDefect::clone() const { return clone_wrapper(*this, ode_, &CollocationDefect::ode_); }
 
 }  // namespace predyn::ocp

@@ -16,6 +16,7 @@ class LinearTerm final : public Term {
  public:
   LinearTerm(MatX A, VecX b, std::vector<std::string> row_names = {});
   std::string type() const override { return "linear"; }
+  std::shared_ptr<Term> clone() const override { return std::make_shared<LinearTerm>(*this); }
   int num_inputs() const override { return static_cast<int>(A_.cols()); }
   int num_outputs() const override { return static_cast<int>(A_.rows()); }
   void evaluate(ConstVec in, OutVec out) override {
@@ -47,6 +48,7 @@ class WeightedSquaresTerm final : public Term {
  public:
   explicit WeightedSquaresTerm(VecX weights, VecX reference = VecX());
   std::string type() const override { return "weighted_squares"; }
+  std::shared_ptr<Term> clone() const override { return std::make_shared<WeightedSquaresTerm>(*this); }
   int num_inputs() const override { return static_cast<int>(w_.size()); }
   int num_outputs() const override { return 1; }
   void evaluate(ConstVec in, OutVec out) override;
@@ -62,6 +64,7 @@ class AffineOfTerm final : public Term {
  public:
   AffineOfTerm(std::shared_ptr<Term> inner, MatX A, VecX b, std::vector<std::string> row_names = {});
   std::string type() const override { return "affine(" + inner_->type() + ")"; }
+  std::shared_ptr<Term> clone() const override;  ///< with a clone of the inner term (null if it has none)
   int num_inputs() const override { return inner_->num_inputs(); }
   int num_outputs() const override { return static_cast<int>(A_.rows()); }
   void evaluate(ConstVec in, OutVec out) override;
@@ -88,6 +91,7 @@ class SumOfSquaresTerm final : public Term {
  public:
   SumOfSquaresTerm(std::shared_ptr<Term> inner, VecX weights);
   std::string type() const override { return "sum_of_squares(" + inner_->type() + ")"; }
+  std::shared_ptr<Term> clone() const override;  ///< with a clone of the inner term (null if it has none)
   int num_inputs() const override { return inner_->num_inputs(); }
   int num_outputs() const override { return 1; }
   void evaluate(ConstVec in, OutVec out) override;
@@ -102,12 +106,17 @@ class SumOfSquaresTerm final : public Term {
 /// Wraps f (m outputs) with the epigraph bound z (last input): outputs [w⁺∘f − z; w⁻∘f + z], bounded
 /// by the layer as (−∞, 0] and [0, ∞), i.e. −z ≤ w⁻_i f_i and w⁺_i f_i ≤ z. Equal weights give
 /// |w_i f_i| ≤ z; different ones normalize asymmetric limits (w⁺ = 1/τ_max, w⁻ = 1/|τ_min|).
+/// With `constraint_rows` = c > 0 the first c outputs of f are passed through unchanged, ahead of
+/// the epigraph rows of the other m − c (outputs [f_1..c; w⁺∘f_c+1..m − z; w⁻∘f_c+1..m + z]): a
+/// constraint computed with the same evaluation, e.g. the unactuated rows of the equations of
+/// motion next to the actuated rows' torques, so the dynamics are evaluated once for both.
 class EpigraphTerm final : public Term {
  public:
-  EpigraphTerm(std::shared_ptr<Term> inner, VecX weights, VecX lower_weights = VecX());
+  EpigraphTerm(std::shared_ptr<Term> inner, VecX weights, VecX lower_weights = VecX(), int constraint_rows = 0);
   std::string type() const override { return "epigraph(" + inner_->type() + ")"; }
+  std::shared_ptr<Term> clone() const override;  ///< with a clone of the inner term (null if it has none)
   int num_inputs() const override { return inner_->num_inputs() + 1; }
-  int num_outputs() const override { return 2 * inner_->num_outputs(); }
+  int num_outputs() const override { return c_ + 2 * (inner_->num_outputs() - c_); }
   void evaluate(ConstVec in, OutVec out) override;
   void jacobian(ConstVec in, OutVec out, OutMat J) override;
   Pattern pattern() const override;
@@ -116,6 +125,7 @@ class EpigraphTerm final : public Term {
 
  private:
   std::shared_ptr<Term> inner_;
+  int c_ = 0;
   VecX w_, wl_, f_;
   MatX J_;
 };
@@ -130,6 +140,7 @@ class CollocationDefect final : public Term {
   CollocationDefect(std::shared_ptr<Term> ode, int nx, int nu, int intervals, bool hermite_simpson,
                     double fixed_duration);
   std::string type() const override { return hs_ ? "hermite_simpson_defect" : "trapezoidal_defect"; }
+  std::shared_ptr<Term> clone() const override;  ///< with a clone of the inner term (null if it has none)
   int num_inputs() const override { return points_ * (nx_ + nu_) + (fixed_T_ < 0 ? 1 : 0); }
   int num_outputs() const override { return hs_ ? 2 * nx_ : nx_; }
   void evaluate(ConstVec in, OutVec out) override;
@@ -152,6 +163,7 @@ class BrachistochroneOde final : public Term {
  public:
   explicit BrachistochroneOde(double g) : g_(g) {}
   std::string type() const override { return "brachistochrone"; }
+  std::shared_ptr<Term> clone() const override { return std::make_shared<BrachistochroneOde>(*this); }
   int num_inputs() const override { return 4; }
   int num_outputs() const override { return 3; }
   void evaluate(ConstVec in, OutVec out) override;
@@ -167,6 +179,7 @@ class DoubleIntegratorOde final : public Term {
  public:
   explicit DoubleIntegratorOde(int n) : n_(n) {}
   std::string type() const override { return "double_integrator"; }
+  std::shared_ptr<Term> clone() const override { return std::make_shared<DoubleIntegratorOde>(*this); }
   int num_inputs() const override { return 3 * n_; }
   int num_outputs() const override { return 2 * n_; }
   void evaluate(ConstVec in, OutVec out) override { out = in.tail(2 * n_); }

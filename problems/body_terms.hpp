@@ -22,6 +22,7 @@ class JointTorqueTerm final : public ocp::Term {
   explicit JointTorqueTerm(const Model& model, std::vector<int> joints = {},
                            std::vector<PassiveJointTorque> passive = {});
   std::string type() const override { return "joint_torque"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<JointTorqueTerm>(*this); }
   int num_inputs() const override { return 3 * model_.nq; }
   int num_outputs() const override { return static_cast<int>(joints_.size()); }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
@@ -47,6 +48,7 @@ class PointPositionTerm final : public ocp::Term {
  public:
   PointPositionTerm(const Model& model, int joint, const Vec3& local, std::string name);
   std::string type() const override { return "point_position"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<PointPositionTerm>(*this); }
   int num_inputs() const override { return model_.nq; }
   int num_outputs() const override { return 3; }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
@@ -68,6 +70,7 @@ class ZmpTerm final : public ocp::Term {
  public:
   explicit ZmpTerm(const Model& model);
   std::string type() const override { return "zmp"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<ZmpTerm>(*this); }
   int num_inputs() const override { return 3 * model_.nq; }
   int num_outputs() const override { return 2; }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
@@ -87,6 +90,7 @@ class ZmpMomentsTerm final : public ocp::Term {
  public:
   ZmpMomentsTerm(const Model& model, double scale);
   std::string type() const override { return "zmp_moments"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<ZmpMomentsTerm>(*this); }
   int num_inputs() const override { return 3 * model_.nq; }
   int num_outputs() const override { return 3; }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
@@ -120,6 +124,7 @@ class ContactTorqueTerm final : public ocp::Term {
   ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows, double force_scale = 1.0,
                     std::vector<PassiveJointTorque> passive = {});
   std::string type() const override { return "contact_torque"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<ContactTorqueTerm>(*this); }
   int num_inputs() const override { return 3 * model_.nq + 3 * static_cast<int>(contacts_.size()); }
   int num_outputs() const override { return static_cast<int>(rows_.size()); }
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;

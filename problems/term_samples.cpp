@@ -74,6 +74,17 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
     if (!passive.empty())
       s.push_back({"contact_torque(passive)", std::make_shared<ContactTorqueTerm>(model, contacts, rows, 1.0, passive),
                    with_forces});
+    // the walking's sample: the first rows a constraint, the others in the epigraph (bound z last)
+    if (n > 2)
+      s.push_back({"epigraph(contact_torque) with constraint rows",
+                   std::make_shared<EpigraphTerm>(std::make_shared<ContactTorqueTerm>(model, contacts, rows),
+                                                  VecX::Constant(n - 2, 0.01), VecX::Constant(n - 2, 0.02), 2),
+                   [with_forces](std::mt19937& rng) {
+                     VecX x = with_forces(rng);
+                     x.conservativeResize(x.size() + 1);
+                     x[x.size() - 1] = 1.0;
+                     return x;
+                   }});
   }
   {  // a point of the ZMP's support polygon check: A zmp − c ≤ 0
     MatX H;

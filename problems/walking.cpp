@@ -483,8 +483,15 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     std::vector<int> virtual_rows;
     for (int j = 0; j < n; ++j)
       if (!model.joints[j].actuated) virtual_rows.push_back(j);
-    auto balance = std::make_shared<ContactTorqueTerm>(model, cs, virtual_rows, weight);
-    auto torque = std::make_shared<ContactTorqueTerm>(model, cs, out.actuated, weight, spec.passive_torques);
+    // One term per sample for the balance of the virtual joints (its first rows, equalities) and
+    // the actuated joints' torques in the min-max (the rest): the dynamics and their derivatives are
+    // evaluated once for both (they were two terms; the walking solve spends most of its time in
+    // the Hessian's sweeps over them).
+    std::vector<int> rows = virtual_rows;
+    rows.insert(rows.end(), out.actuated.begin(), out.actuated.end());
+    auto dynamics = std::make_shared<ContactTorqueTerm>(model, cs, rows, weight, spec.passive_torques);
+    const int nv = static_cast<int>(virtual_rows.size());
+    const VecX balanced = VecX::Zero(nv);
     out.force_scale = weight;
     MatX pyramid(4, 3);
     pyramid << 1, 0, -mu_samples, -1, 0, -mu_samples, 0, 1, -mu_samples, 0, -1, -mu_samples;
@@ -494,9 +501,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     for (int k = 0; k < K; ++k) {
       std::vector<Input> in = body(k);
       in.push_back(p->node_variable(out.forces, k));
-      const int nv = static_cast<int>(virtual_rows.size());
-      p->add_constraint("newton-euler balance", balance, in, VecX::Zero(nv), VecX::Zero(nv), ph.index, k);
-      items.push_back({"max torque", torque, in, ph.index, k});
+      items.push_back({"newton-euler balance and max torque", dynamics, in, ph.index, k, balanced, balanced});
       for (int c = 0; c < nc; ++c)
         if (out.in_contact[k][c] && !switching(k, c))
           p->add_constraint("friction cone " + model.points[contacts[c]].name, cone,
@@ -507,8 +512,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
         const double tb = force_sample(k, b);
         std::vector<Input> inb = {p->channel_at_tau(ph, Q, tb), p->channel_at_tau(ph, QD, tb),
                                   p->channel_at_tau(ph, QDD, tb), p->node_variable(out.forces_between, k, 3 * nc * b, 3 * nc)};
-        p->add_constraint("newton-euler balance between nodes", balance, inb, VecX::Zero(nv), VecX::Zero(nv), ph.index, k);
-        items.push_back({"max torque between nodes", torque, inb, ph.index, k});
+        items.push_back({"newton-euler balance and max torque between nodes", dynamics, inb, ph.index, k, balanced,
+                         balanced});
         for (int c = 0; c < nc; ++c)
           if (in_contact_inside(k, c))
             p->add_constraint("friction cone " + model.points[contacts[c]].name + " between nodes", cone,

@@ -11,6 +11,7 @@
 #include "dynamics/whole_body.hpp"
 #include "problems/dynamics_checks.hpp"
 #include "problems/term_samples.hpp"
+#include "problems/walking.hpp"
 #include "support/ocp_examples.hpp"
 #include "solvers/forward_simulation.hpp"
 #include "support/shipped_models.hpp"
@@ -218,6 +219,25 @@ TEST(NoAllocationNlp, EveryEvaluationOfTheAssembledProblem) {
     all();
     EXPECT_EQ(allocations_of(all), 0);
   }
+}
+
+TEST(NoAllocationNlp, TheHessianOnTwoThreadsAllocatesNothing) {
+  // a contact-mode walking stage: its Hessian's sweeps are split between the calling thread and
+  // the problem's second thread, which hand over through a mutex and a condition variable only
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkingStageSpec spec;
+  spec.nodes = 11;
+  spec.gait.heel_rocker = 0.1;
+  spec.control_points = 8;
+  ocp::OcpProblem::set_default_hessian_threads(2);
+  WalkingStageProblem w = build_walking_stage(model, spec);
+  auto& p = *w.problem;
+  VecX x(p.num_variables()), lambda = VecX::Ones(p.num_constraints()), hess(p.hessian_structure().size());
+  p.initial_guess(x);
+  auto hessian = [&] { p.hessian_values(x, 0.5, lambda, hess); };
+  hessian();
+  EXPECT_EQ(allocations_of(hessian), 0);
 }
 
 // ---- hand biomechanics (issue 5): statics evaluate without touching the heap ----

@@ -49,6 +49,32 @@ TEST(WalkingStage, NlpDerivativesInEveryMode) {
   }
 }
 
+TEST(WalkingStage, TheHessianOnTwoThreadsEqualsOneThread) {
+  // The second thread sweeps clones of the terms into its own sums: the same Hessian to rounding
+  // (only the order of the sums differs).
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  VecX values[2];
+  for (int threads : {1, 2}) {
+    ocp::OcpProblem::set_default_hessian_threads(threads);
+    WalkingStageProblem w = build_walking_stage(model, small_spec(WalkingMode::Contact));
+    auto& p = *w.problem;
+    VecX x(p.num_variables());
+    p.initial_guess(x);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * u(rng);
+    const VecX lambda = VecX::NullaryExpr(p.num_constraints(), [&] { return u(rng); });
+    values[threads - 1] = VecX::Zero(p.hessian_structure().size());
+    p.hessian_values(x, 0.7, lambda, values[threads - 1]);
+  }
+  ocp::OcpProblem::set_default_hessian_threads(2);
+  ASSERT_EQ(values[0].size(), values[1].size());
+  EXPECT_GT(values[0].norm(), 0.0);
+  EXPECT_LT((values[0] - values[1]).cwiseAbs().maxCoeff(), 1e-9 * values[0].cwiseAbs().maxCoeff());
+  ocp::OcpProblem q;
+  EXPECT_THROW(q.set_hessian_threads(3), std::invalid_argument);
+}
+
 TEST(WalkingStage, ContactScheduleAndSizes) {
   const Model model = load_shipped_or_random("lower_body_18dof.yaml");
   WalkingStageProblem w = build_walking_stage(model, small_spec(WalkingMode::Contact));
