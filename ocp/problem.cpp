@@ -893,25 +893,31 @@ void OcpProblem::input_space_hessian(Instance& inst, Term& term, HessianScratch&
   auto out = s.out.head(m);
   auto H = s.H.topLeftCorner(n_in, n_in);
   const double base = std::cbrt(std::numeric_limits<double>::epsilon());
-  // ∇_u (λᵀ f(u)) at u ± h e_i: columns of the input-space Hessian
+  const double forward_base = std::sqrt(std::numeric_limits<double>::epsilon());
+  // ∇_u (λᵀ f(u)) at u ± h e_i (or at u + h e_i and u): columns of the input-space Hessian
   auto gradient = [&](VecX& g) {
     J.setZero();
     term.jacobian(u, out, J);
     if (inst.is_cost) g.head(n_in) = scale * J.row(0).transpose();
     else g.head(n_in).noalias() = J.transpose() * lambda.segment(inst.row0, m);
   };
+  const bool forward = hessian_differences_ == HessianDifferences::Forward;
+  if (forward) gradient(s.gm);  // the base point, shared by every column
   for (int i = 0; i < n_in; ++i) {
     if (inst.linear_in[i]) {  // no sweep: its column comes from the others' rows by symmetry
       H.col(i).setZero();
       continue;
     }
-    const double u0 = u[i], h = base * std::max(1.0, std::abs(u0));
+    const double u0 = u[i], h = (forward ? forward_base : base) * std::max(1.0, std::abs(u0));
     u[i] = u0 + h;
     const double hp = u[i] - u0;
     gradient(s.gp);
-    u[i] = u0 - h;
-    const double hm = u0 - u[i];
-    gradient(s.gm);
+    double hm = 0.0;
+    if (!forward) {
+      u[i] = u0 - h;
+      hm = u0 - u[i];
+      gradient(s.gm);
+    }
     u[i] = u0;
     H.col(i) = (s.gp.head(n_in) - s.gm.head(n_in)) / (hp + hm);
   }

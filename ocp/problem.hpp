@@ -75,6 +75,13 @@ class OcpProblem : public Nlp {
   /// The thread count problems constructed from now on start with (1 or 2; benchmarks compare them).
   static void set_default_hessian_threads(int threads);
 
+  /// How the Hessian differences each term's Jacobian over its inputs: central (default; two
+  /// Jacobians per swept input, error O(ε^⅔)) or forward (one, plus one at the point; error O(√ε)).
+  /// Forward halves the sweeps' work; Newton's convergence may suffer where curvature matters
+  /// (measured: the walking stages converge alike, the hand's pinch grasp does not).
+  enum class HessianDifferences { Central, Forward };
+  void set_hessian_differences(HessianDifferences d) { hessian_differences_ = d; }
+
   // ---------------- variables ----------------
   VariableId add_variable(const std::string& name, int size, const VecX& lower, const VecX& upper,
                           const VecX& initial);
@@ -273,6 +280,7 @@ class OcpProblem : public Nlp {
                            ConstVecRef lambda, VecRef values);
   // the second thread: its instances (input space only), their terms' clones and its own sums
   int hessian_threads_ = 1;
+  HessianDifferences hessian_differences_ = HessianDifferences::Central;
   std::vector<char> on_worker_;               // per instance
   std::vector<int> worker_instances_;
   std::vector<std::shared_ptr<Term>> worker_terms_;  // per instance of worker_instances_

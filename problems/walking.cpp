@@ -170,6 +170,9 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   out.passive_torques = spec.passive_torques;
   out.duration = T;
   auto p = std::make_unique<OcpProblem>();
+  // Forward differences for the Hessian: half the sweeps, with the same iterations (measured on the
+  // normal stage: seed 13.1 -> 9.1 s, 80 -> 79 iterations; contact 23.5 -> 18.1 s, 131 -> 133).
+  p->set_hessian_differences(OcpProblem::HessianDifferences::Forward);
   const PhaseId ph = p->add_bspline_phase("stride", n, spec.degree, spec.control_points, Duration::fixed(T), K,
                                           K % 2 ? Quadrature::Simpson : Quadrature::Trapezoidal);
   out.phase = ph;
