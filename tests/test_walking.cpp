@@ -26,6 +26,16 @@ WalkingStageSpec small_spec(WalkingMode mode) {
   s.control_points = 8;
   return s;
 }
+
+/// The problem's initial guess perturbed by ±0.05 and random multipliers in [−1, 1].
+void perturbed_point(const ocp::OcpProblem& p, unsigned seed, VecX& x, VecX& lambda) {
+  x.resize(p.num_variables());
+  p.initial_guess(x);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * u(rng);
+  lambda = VecX::NullaryExpr(p.num_constraints(), [&] { return u(rng); });
+}
 }  // namespace
 
 TEST(WalkingStage, NlpDerivativesInEveryMode) {
@@ -33,12 +43,8 @@ TEST(WalkingStage, NlpDerivativesInEveryMode) {
   for (WalkingMode mode : {WalkingMode::Kinematic, WalkingMode::Seed, WalkingMode::Contact}) {
     WalkingStageProblem w = build_walking_stage(model, small_spec(mode));
     auto& p = *w.problem;
-    VecX x(p.num_variables());
-    p.initial_guess(x);
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * u(rng);
-    const VecX lambda = VecX::NullaryExpr(p.num_constraints(), [&] { return u(rng); });
+    VecX x, lambda;
+    perturbed_point(p, 3, x, lambda);
     // The ZMP is a ratio with the vertical ground force in the denominator: near the standing guess
     // its curvature is large, and the default step's h² truncation error (measured: it falls 4x per
     // halving) exceeds 1e-6 relative. A quarter step keeps the check tight.
@@ -58,12 +64,8 @@ TEST(WalkingStage, TheHessianOnTwoThreadsEqualsOneThread) {
     ocp::OcpProblem::set_default_hessian_threads(threads);
     WalkingStageProblem w = build_walking_stage(model, small_spec(WalkingMode::Contact));
     auto& p = *w.problem;
-    VecX x(p.num_variables());
-    p.initial_guess(x);
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * u(rng);
-    const VecX lambda = VecX::NullaryExpr(p.num_constraints(), [&] { return u(rng); });
+    VecX x, lambda;
+    perturbed_point(p, 5, x, lambda);
     values[threads - 1] = VecX::Zero(p.hessian_structure().size());
     p.hessian_values(x, 0.7, lambda, values[threads - 1]);
   }
