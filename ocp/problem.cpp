@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <unordered_map>
 
@@ -561,23 +562,30 @@ void OcpProblem::start_hessian_worker() {
   worker_values_ = VecX::Zero(hess_.size());
   worker_ = std::make_unique<HessianWorker>();
   HessianWorker* w = worker_.get();
-  w->thread = std::thread([this, w] {
-    for (;;) {
-      std::unique_lock<std::mutex> lock(w->mutex);
-      w->cv.wait(lock, [w] { return w->pending || w->stop; });
-      if (w->stop) return;
-      lock.unlock();
-      try {
-        worker_share(w->x, w->sigma, w->lambda);
-      } catch (...) {
-        w->error = std::current_exception();
+  try {
+    w->thread = std::thread([this, w] {
+      for (;;) {
+        std::unique_lock<std::mutex> lock(w->mutex);
+        w->cv.wait(lock, [w] { return w->pending || w->stop; });
+        if (w->stop) return;
+        lock.unlock();
+        try {
+          worker_share(w->x, w->sigma, w->lambda);
+        } catch (...) {
+          w->error = std::current_exception();
+        }
+        lock.lock();
+        w->pending = false;
+        lock.unlock();
+        w->cv.notify_all();
       }
-      lock.lock();
-      w->pending = false;
-      lock.unlock();
-      w->cv.notify_all();
-    }
-  });
+    });
+  } catch (const std::system_error&) {  // no thread to be had: everything on the calling thread
+    worker_.reset();
+    std::fill(on_worker_.begin(), on_worker_.end(), 0);
+    worker_instances_.clear();
+    worker_terms_.clear();
+  }
 }
 
 void OcpProblem::worker_share(const double* x, double sigma, const double* lambda) {
@@ -817,8 +825,17 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
   values.setZero();
   x_work_ = x;
   // The second thread sweeps its instances into its own sums while this one does the rest. x and
-  // λ are read through plain pointers: Ipopt's arrays, contiguous.
+  // λ are read through plain pointers: Ipopt's arrays, contiguous. Whatever happens here (a term
+  // may throw), this call returns only once the second thread is done with them.
   HessianWorker* w = worker_.get();
+  struct JoinShare {
+    HessianWorker* w;
+    ~JoinShare() {
+      if (!w) return;
+      std::unique_lock<std::mutex> lock(w->mutex);
+      w->cv.wait(lock, [this] { return !w->pending; });
+    }
+  } join_share{w};
   if (w) {
     assert(x.innerStride() == 1 && lambda.innerStride() == 1);
     {
@@ -869,8 +886,10 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
     }
   }
   if (w) {
-    std::unique_lock<std::mutex> lock(w->mutex);
-    w->cv.wait(lock, [w] { return !w->pending; });
+    {
+      std::unique_lock<std::mutex> lock(w->mutex);
+      w->cv.wait(lock, [w] { return !w->pending; });
+    }
     if (w->error) std::rethrow_exception(w->error);
     values += worker_values_;
   }
