@@ -72,6 +72,8 @@ class OcpProblem : public Nlp {
   /// can be cloned (Term::clone), each clone with its own workspace; it is started by finalize()
   /// and waits between evaluations, so evaluation still allocates nothing. Before finalize().
   void set_hessian_threads(int threads);
+  /// Threads the Hessian's sweeps actually use after finalize() (1 when nothing could be cloned).
+  int hessian_threads_in_use() const { return worker_ ? 2 : 1; }
   /// The thread count problems constructed from now on start with (1 or 2; benchmarks compare them).
   static void set_default_hessian_threads(int threads);
 

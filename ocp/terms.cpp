@@ -311,23 +311,21 @@ Pattern DoubleIntegratorOde::pattern() const {
   return p;
 }
 
-
 // ---- clones for the Hessian's second thread: the wrapper copied, its inner term cloned ----
 namespace {
 template <class Wrapper>
-std::shared_ptr<Term> clone_wrapper(const Wrapper& self, const std::shared_ptr<Term>& inner,
-                                    std::shared_ptr<Term> Wrapper::*member) {
-  std::shared_ptr<Term> c = inner->clone();
+std::shared_ptr<Term> clone_wrapper(const Wrapper& self, std::shared_ptr<Term> Wrapper::*inner) {
+  std::shared_ptr<Term> c = (self.*inner)->clone();
   if (!c) return nullptr;
   auto copy = std::make_shared<Wrapper>(self);
-  (*copy).*member = std::move(c);
+  (*copy).*inner = std::move(c);
   return copy;
 }
 }  // namespace
 
-std::shared_ptr<Term> AffineOfTerm::clone() const { return clone_wrapper(*this, inner_, &AffineOfTerm::inner_); }
-std::shared_ptr<Term> SumOfSquaresTerm::clone() const { return clone_wrapper(*this, inner_, &SumOfSquaresTerm::inner_); }
-std::shared_ptr<Term> EpigraphTerm::clone() const { return clone_wrapper(*this, inner_, &EpigraphTerm::inner_); }
-std::shared_ptr<Term> CollocationDefect::clone() const { return clone_wrapper(*this, ode_, &CollocationDefect::ode_); }
+std::shared_ptr<Term> AffineOfTerm::clone() const { return clone_wrapper(*this, &AffineOfTerm::inner_); }
+std::shared_ptr<Term> SumOfSquaresTerm::clone() const { return clone_wrapper(*this, &SumOfSquaresTerm::inner_); }
+std::shared_ptr<Term> EpigraphTerm::clone() const { return clone_wrapper(*this, &EpigraphTerm::inner_); }
+std::shared_ptr<Term> CollocationDefect::clone() const { return clone_wrapper(*this, &CollocationDefect::ode_); }
 
 }  // namespace predyn::ocp

@@ -233,6 +233,7 @@ TEST(NoAllocationNlp, TheHessianOnTwoThreadsAllocatesNothing) {
   ocp::OcpProblem::set_default_hessian_threads(2);
   WalkingStageProblem w = build_walking_stage(model, spec);
   auto& p = *w.problem;
+  ASSERT_EQ(p.hessian_threads_in_use(), 2);
   VecX x(p.num_variables()), lambda = VecX::Ones(p.num_constraints()), hess(p.hessian_structure().size());
   p.initial_guess(x);
   auto hessian = [&] { p.hessian_values(x, 0.5, lambda, hess); };

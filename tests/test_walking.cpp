@@ -64,6 +64,7 @@ TEST(WalkingStage, TheHessianOnTwoThreadsEqualsOneThread) {
     ocp::OcpProblem::set_default_hessian_threads(threads);
     WalkingStageProblem w = build_walking_stage(model, small_spec(WalkingMode::Contact));
     auto& p = *w.problem;
+    ASSERT_EQ(p.hessian_threads_in_use(), threads);
     VecX x, lambda;
     perturbed_point(p, 5, x, lambda);
     values[threads - 1] = VecX::Zero(p.hessian_structure().size());
