@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <random>
 #include <string>
 
 #include "dynamics/model_io.hpp"
@@ -52,41 +51,23 @@ void BM_NormalStrideWholeBody(benchmark::State& state) {
 }
 
 /// The robustness figure on the shipped normal stage (contact mode): five standing guesses
-/// perturbed by ±0.05 rad / m on every control point, each through the kinematic warm start and the
-/// stage (test_walking does the same on a coarse transcription). Counters: the objectives' spread
-/// (max − min) / min and how many solved.
+/// perturbed by ±0.05 rad / m on every control point (solve_from_perturbed_guesses, as test_walking
+/// on a coarse transcription). Counters: the objectives' spread (max − min) / min and how many solved.
 void BM_NormalStrideFivePerturbedGuesses(benchmark::State& state) {
   const WalkingStageFile file = load_walking_stage_file(PREDYN_WALKING_DIR "/normal.yaml");
   solvers::SolverOptions options = file.solver;
   options.quiet = true;
-  WalkingStageSpec kin = file.spec;
-  kin.mode = WalkingMode::Kinematic;
-  const WalkingStageProblem standing = build_walking_stage(*file.model, kin);
-  VecX x0(standing.problem->num_variables());
-  standing.problem->initial_guess(x0);
-  const auto& sp = *standing.problem;
-  const VecX guess = x0.segment(sp.variable_offset(sp.trajectory_variable(standing.phase)),
-                                file.spec.control_points * file.model->nq);
   double lo = 0.0, hi = 0.0;
   int solved = 0;
   for (auto _ : state) {
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u(-0.05, 0.05);
     lo = std::numeric_limits<double>::infinity();
     hi = -lo;
     solved = 0;
-    for (int trial = 0; trial < 5; ++trial) {
-      WalkingStageSpec warm = kin;
-      warm.initial_control_points = guess + VecX::NullaryExpr(guess.size(), [&] { return u(rng); });
-      const WalkingStageProblem wp = build_walking_stage(*file.model, warm);
-      const solvers::SolveResult rk = solvers::solve(*wp.problem, options);
-      WalkingStageSpec spec = file.spec;
-      spec.initial_control_points = rk.x.segment(sp.variable_offset(sp.trajectory_variable(standing.phase)), guess.size());
-      const SolvedStage s = solve_walking_stage(*file.model, "normal", spec, options);
-      if (!solvers::succeeded(s.result.status)) continue;
+    for (const PerturbedSolve& t : solve_from_perturbed_guesses(*file.model, file.spec, options, 5, 0.05, 11)) {
+      if (!solvers::succeeded(t.stage.result.status)) continue;
       ++solved;
-      lo = std::min(lo, s.result.objective);
-      hi = std::max(hi, s.result.objective);
+      lo = std::min(lo, t.stage.result.objective);
+      hi = std::max(hi, t.stage.result.objective);
     }
   }
   state.counters["solved"] = solved;

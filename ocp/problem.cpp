@@ -496,14 +496,18 @@ struct OcpProblem::HessianWorker {
 
 namespace {
 std::atomic<int> g_default_hessian_threads{std::thread::hardware_concurrency() >= 2 ? 2 : 1};
+
+int checked_thread_count(const char* what, int threads) {
+  if (threads != 1 && threads != 2)
+    throw std::invalid_argument(fmt::format("{}: expected 1 or 2 threads, got {}", what, threads));
+  return threads;
+}
 }  // namespace
 
 OcpProblem::OcpProblem() : hessian_threads_(g_default_hessian_threads.load()) {}
 
 void OcpProblem::set_default_hessian_threads(int threads) {
-  if (threads != 1 && threads != 2)
-    throw std::invalid_argument(fmt::format("set_default_hessian_threads: expected 1 or 2 threads, got {}", threads));
-  g_default_hessian_threads = threads;
+  g_default_hessian_threads = checked_thread_count("set_default_hessian_threads", threads);
 }
 
 OcpProblem::~OcpProblem() {
@@ -518,13 +522,17 @@ OcpProblem::~OcpProblem() {
 
 void OcpProblem::set_hessian_threads(int threads) {
   check_mutable();
-  if (threads != 1 && threads != 2)
-    throw std::invalid_argument(fmt::format("set_hessian_threads: expected 1 or 2 threads, got {}", threads));
-  hessian_threads_ = threads;
+  hessian_threads_ = checked_thread_count("set_hessian_threads", threads);
 }
 
 void OcpProblem::start_hessian_worker() {
   on_worker_.assign(instances_.size(), 0);
+  auto on_one_thread = [this] {
+    worker_.reset();
+    std::fill(on_worker_.begin(), on_worker_.end(), 0);
+    worker_instances_.clear();
+    worker_terms_.clear();
+  };
   if (hessian_threads_ < 2) return;
   // Greedy split of the input-space instances by their sweep cost (swept inputs × inputs, a proxy
   // for one Jacobian's work); only instances whose term clones can go to the second thread.
@@ -554,9 +562,7 @@ void OcpProblem::start_hessian_worker() {
     load_worker += cost;
   }
   if (worker_instances_.size() < 2) {  // not worth a thread
-    std::fill(on_worker_.begin(), on_worker_.end(), 0);
-    worker_instances_.clear();
-    worker_terms_.clear();
+    on_one_thread();
     return;
   }
   worker_values_ = VecX::Zero(hess_.size());
@@ -581,10 +587,7 @@ void OcpProblem::start_hessian_worker() {
       }
     });
   } catch (const std::system_error&) {  // no thread to be had: everything on the calling thread
-    worker_.reset();
-    std::fill(on_worker_.begin(), on_worker_.end(), 0);
-    worker_instances_.clear();
-    worker_terms_.clear();
+    on_one_thread();
   }
 }
 
@@ -830,11 +833,12 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
   HessianWorker* w = worker_.get();
   struct JoinShare {
     HessianWorker* w;
-    ~JoinShare() {
+    void wait() const {
       if (!w) return;
       std::unique_lock<std::mutex> lock(w->mutex);
       w->cv.wait(lock, [this] { return !w->pending; });
     }
+    ~JoinShare() { wait(); }
   } join_share{w};
   if (w) {
     assert(x.innerStride() == 1 && lambda.innerStride() == 1);
@@ -886,10 +890,7 @@ void OcpProblem::hessian_values(ConstVecRef x, double sigma, ConstVecRef lambda,
     }
   }
   if (w) {
-    {
-      std::unique_lock<std::mutex> lock(w->mutex);
-      w->cv.wait(lock, [w] { return !w->pending; });
-    }
+    join_share.wait();
     if (w->error) std::rethrow_exception(w->error);
     values += worker_values_;
   }

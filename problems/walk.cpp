@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include "dynamics/forward_dynamics.hpp"
@@ -244,6 +245,34 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
   s.stage = build_walking_stage(model, spec);
   s.result = solvers::solve(*s.stage.problem, options);
   return s;
+}
+
+std::vector<PerturbedSolve> solve_from_perturbed_guesses(const Model& model, const WalkingStageSpec& spec,
+                                                         const solvers::SolverOptions& options, int count,
+                                                         double amplitude, unsigned seed) {
+  WalkingStageSpec kin = spec;
+  kin.mode = WalkingMode::Kinematic;
+  kin.initial_control_points = VecX();
+  const WalkingStageProblem standing = build_walking_stage(model, kin);
+  const ocp::OcpProblem& sp = *standing.problem;
+  VecX x0(sp.num_variables());
+  sp.initial_guess(x0);
+  const int off = sp.variable_offset(sp.trajectory_variable(standing.phase));
+  const VecX guess = x0.segment(off, spec.control_points * model.nq);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  std::vector<PerturbedSolve> out;
+  for (int trial = 0; trial < count; ++trial) {
+    kin.initial_control_points = guess + VecX::NullaryExpr(guess.size(), [&] { return u(rng); });
+    const WalkingStageProblem warm = build_walking_stage(model, kin);
+    PerturbedSolve t;
+    t.kinematic = solvers::solve(*warm.problem, options);
+    WalkingStageSpec s = spec;
+    s.initial_control_points = t.kinematic.x.segment(off, guess.size());
+    t.stage = solve_walking_stage(model, "normal", s, options);
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 WalkResult solve_walk(const Model& model, const WalkRequest& req) {

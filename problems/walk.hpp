@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "problems/walking.hpp"
 #include "problems/walking_trajectory.hpp"
@@ -76,6 +77,20 @@ struct WalkResult {
 /// the kinematic problem first, then the spec's mode from its motion).
 SolvedStage solve_walking_stage(const Model& model, const std::string& name, WalkingStageSpec spec,
                                 const solvers::SolverOptions& options);
+
+/// One trial of the robustness check below: the kinematic warm start from the perturbed guess and
+/// the stage solved from its motion.
+struct PerturbedSolve {
+  solvers::SolveResult kinematic;
+  SolvedStage stage;
+};
+/// The normal stage (spec's mode) from `count` standing guesses, each control point perturbed
+/// uniformly by ±amplitude (rad or m; one generator seeded once for all trials), each through the
+/// kinematic warm start and then the stage, as `predyn walk` solves it. The check: the
+/// objectives agree to 1% (test_walking on a coarse transcription, bench_walking on the shipped one).
+std::vector<PerturbedSolve> solve_from_perturbed_guesses(const Model& model, const WalkingStageSpec& spec,
+                                                         const solvers::SolverOptions& options, int count,
+                                                         double amplitude, unsigned seed);
 
 /// Composes and solves the walk. Throws std::invalid_argument when the distance cannot be composed
 /// from the step length (the message says which distances can).

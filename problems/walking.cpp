@@ -423,6 +423,11 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     // initial guess: the weight shared equally by the points in contact. f_min and the friction
     // margin keep the forces inside the cones' interior (see WalkingStageSpec::min_normal_force).
     const double f_min = spec.min_normal_force, mu_samples = g.friction * (1.0 - spec.friction_margin);
+    // the box of a loaded point's force (the pyramid itself is a constraint row)
+    auto loaded_box = [&](VecX& lo, VecX& hi, int o) {
+      lo.segment<3>(o) << -g.friction * 3, -g.friction * 3, f_min;
+      hi.segment<3>(o) << g.friction * 3, g.friction * 3, 3.0;
+    };
     // A point's force is zero on the node where its contact begins or ends (touch-down and lift-off
     // without impact): the forces are linear between the nodes, so a force on such a node would act
     // on the interval where the point is off the floor, and the smooth spline motion cannot follow a
@@ -444,8 +449,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
       for (int c = 0; c < nc; ++c) {
         const int o = (k * nc + c) * 3;
         if (out.in_contact[k][c] && !switching(k, c)) {
-          flo.segment<3>(o) << -g.friction * 3, -g.friction * 3, f_min;
-          fhi.segment<3>(o) << g.friction * 3, g.friction * 3, 3.0;
+          loaded_box(flo, fhi, o);
           f0[o + 2] = 1.0 / active;
         } else {
           flo.segment<3>(o).setZero();
@@ -470,8 +474,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
           for (int c = 0; c < nc; ++c) {
             if (!in_contact_inside(k, c)) continue;
             const int o = k * m + (b * nc + c) * 3;
-            blo.segment<3>(o) << -g.friction * 3, -g.friction * 3, f_min;
-            bhi.segment<3>(o) << g.friction * 3, g.friction * 3, 3.0;
+            loaded_box(blo, bhi, o);
             b0[o + 2] = 1.0 / active;
           }
       }

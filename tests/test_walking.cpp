@@ -304,26 +304,13 @@ TEST(WalkingStage, FivePerturbedInitialGuessesReachTheSameObjective) {
   solvers::SolverOptions o;
   o.quiet = true;
   o.max_iterations = 300;
-  WalkingStageSpec kin = spec;
-  kin.mode = WalkingMode::Kinematic;
-  const WalkingStageProblem standing = build_walking_stage(model, kin);
-  VecX x0(standing.problem->num_variables());
-  standing.problem->initial_guess(x0);
-  const int off = standing.problem->variable_offset(standing.problem->trajectory_variable(standing.phase));
-  const VecX guess = x0.segment(off, spec.control_points * model.nq);
   std::vector<double> objectives;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-0.05, 0.05);
-  for (int trial = 0; trial < 5; ++trial) {
-    kin.initial_control_points = guess + VecX::NullaryExpr(guess.size(), [&] { return u(rng); });
-    const WalkingStageProblem warm = build_walking_stage(model, kin);
-    const solvers::SolveResult rk = solvers::solve(*warm.problem, o);
-    ASSERT_TRUE(solvers::succeeded(rk.status)) << "trial " << trial << ": kinematic " << rk.solver_status;
-    WalkingStageSpec s = spec;
-    s.initial_control_points = rk.x.segment(off, guess.size());
-    const SolvedStage solved = solve_walking_stage(model, "normal", s, o);
-    ASSERT_TRUE(solvers::succeeded(solved.result.status)) << "trial " << trial << ": " << solved.result.solver_status;
-    objectives.push_back(solved.result.objective);
+  const std::vector<PerturbedSolve> trials = solve_from_perturbed_guesses(model, spec, o, 5, 0.05, 11);
+  for (size_t trial = 0; trial < trials.size(); ++trial) {
+    const PerturbedSolve& t = trials[trial];
+    ASSERT_TRUE(solvers::succeeded(t.kinematic.status)) << "trial " << trial << ": kinematic " << t.kinematic.solver_status;
+    ASSERT_TRUE(solvers::succeeded(t.stage.result.status)) << "trial " << trial << ": " << t.stage.result.solver_status;
+    objectives.push_back(t.stage.result.objective);
   }
   const auto [lo, hi] = std::minmax_element(objectives.begin(), objectives.end());
   EXPECT_LT((*hi - *lo) / *lo, 0.01) << "objectives " << ::testing::PrintToString(objectives);
