@@ -10,6 +10,7 @@ add_library(predyn_problems
   walking.cpp
   walking_report.cpp
   walk.cpp
+  forked_job.cpp
   walking_file.cpp
   passive_torque_file.cpp
   walk_command.cpp

@@ -255,19 +255,45 @@ ocp::Pattern ContactTorqueTerm::pattern() const {
 namespace {
 /// Inputs [q; q̇; q̈; …]: everything from q̈ on is linear. τ = M(q) q̈ + h(q, q̇) − J(q)ᵀ F is affine
 /// in q̈ and in F with no q̈·q̈, q̈·F or F·F products.
-std::vector<bool> linear_from_accelerations(int num_inputs, int nq) {
+///
+/// With `translations`, so are the q and q̇ of the prismatic joints that translate the whole body
+/// from the world (the root chain's leading prismatic joints, Santos's global x, y, z): moving
+/// the body leaves τ and Jᵀ F unchanged (gravity enters through ∂V/∂q, constant in them), and M
+/// does not depend on them while their own block of M is constant (m aᵢ·aⱼ), so the Christoffel
+/// symbols that would multiply two of their velocities vanish. This spares the Hessian six of its
+/// finite-difference sweeps per sample. Not for the ZMP moments, taken about the world origin.
+std::vector<bool> linear_from_accelerations(int num_inputs, const Model& model, bool translations) {
+  const int nq = model.nq;
   std::vector<bool> lin(num_inputs, false);
   for (int i = 2 * nq; i < num_inputs; ++i) lin[i] = true;
+  if (translations)
+    for (int j = 0; j < root_translations(model); ++j) lin[j] = lin[nq + j] = true;
   return lin;
 }
 }  // namespace
 
-std::vector<bool> JointTorqueTerm::linear_inputs() const { return linear_from_accelerations(num_inputs(), model_.nq); }
+int root_translations(const Model& model) {
+  int j = 0;
+  while (j < model.nq && model.joints[j].type == JointType::Prismatic && model.joints[j].parent == j - 1) ++j;
+  return j;
+}
 
-std::vector<bool> ZmpMomentsTerm::linear_inputs() const { return linear_from_accelerations(num_inputs(), model_.nq); }
+std::vector<bool> PointPositionTerm::linear_inputs() const {
+  std::vector<bool> lin(num_inputs(), false);  // p = t(q_t) + f(other q): affine in the translations
+  for (int j = 0; j < root_translations(model_); ++j) lin[j] = true;
+  return lin;
+}
+
+std::vector<bool> JointTorqueTerm::linear_inputs() const {
+  return linear_from_accelerations(num_inputs(), model_, true);
+}
+
+std::vector<bool> ZmpMomentsTerm::linear_inputs() const {
+  return linear_from_accelerations(num_inputs(), model_, false);
+}
 
 std::vector<bool> ContactTorqueTerm::linear_inputs() const {
-  return linear_from_accelerations(num_inputs(), model_.nq);
+  return linear_from_accelerations(num_inputs(), model_, true);
 }
 
 std::string ContactTorqueTerm::output_name(int r) const { return "tau " + model_.joints[rows_[r]].name; }

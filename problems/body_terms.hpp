@@ -13,6 +13,10 @@
 
 namespace predyn {
 
+/// The number of leading joints that translate the whole body from the world: prismatic, each the
+/// child of the one before, the first at the world (Santos's global x, y, z: 3; 0 for a fixed base).
+int root_translations(const Model& model);
+
 /// Joint torques τ(q, q̇, q̈) by Eq. 1 for the selected joints: inputs [q; q̇; q̈] (3 nq), outputs
 /// τ_j for j in `joints` (default: the actuated joints), with ∂τ/∂(q, q̇, q̈) from the analytic pass.
 /// With passive torques (e.g. a garment's resistance) the output is what the muscles produce,
@@ -28,7 +32,7 @@ class JointTorqueTerm final : public ocp::Term {
   void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
   ocp::Pattern pattern() const override;
-  std::vector<bool> linear_inputs() const override;  ///< q̈ (τ = M(q) q̈ + h(q, q̇))
+  std::vector<bool> linear_inputs() const override;  ///< q̈ (τ = M(q) q̈ + h(q, q̇)), root translations' q, q̇
   std::string output_name(int r) const override;
   const std::vector<int>& joints() const { return joints_; }
 
@@ -55,6 +59,7 @@ class PointPositionTerm final : public ocp::Term {
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
   ocp::Pattern pattern() const override;
   std::string output_name(int r) const override;
+  std::vector<bool> linear_inputs() const override;  ///< the root translations
 
  private:
   const Model& model_;
@@ -131,7 +136,7 @@ class ContactTorqueTerm final : public ocp::Term {
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
   ocp::Pattern pattern() const override;
   std::string output_name(int r) const override;
-  std::vector<bool> linear_inputs() const override;  ///< q̈ and the forces
+  std::vector<bool> linear_inputs() const override;  ///< q̈, the forces, root translations' q, q̇
 
  private:
   void unpack(ocp::ConstVec in);

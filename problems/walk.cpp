@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <type_traits>
 
 #include "dynamics/forward_dynamics.hpp"
 #include "dynamics/lagrangian.hpp"
@@ -15,6 +18,7 @@
 #include "dynamics/points.hpp"
 #include "dynamics/whole_body.hpp"
 #include "ocp/terms.hpp"
+#include "problems/forked_job.hpp"
 #include "solvers/forward_simulation.hpp"
 
 namespace predyn {
@@ -170,6 +174,108 @@ ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& 
     }
   }
   return out;
+}
+
+/// A stage's solve result as bytes, for the child process that solves the final stage while this
+/// one solves the initial stage (solve_walk). Same program on both ends: raw native layout.
+class Bytes {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    s_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void put(const std::string& v) {
+    put(v.size());
+    s_ += v;
+  }
+  void put(const VecX& v) {
+    put(static_cast<Eigen::Index>(v.size()));
+    s_.append(reinterpret_cast<const char*>(v.data()), sizeof(double) * v.size());
+  }
+  std::string take() { return std::move(s_); }
+
+ private:
+  std::string s_;
+};
+
+class BytesReader {
+ public:
+  explicit BytesReader(const std::string& s) : s_(s) {}
+  template <class T>
+  void get(T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    need(sizeof v);
+    std::memcpy(&v, s_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+  }
+  void get(std::string& v) {
+    size_t n = 0;
+    get(n);
+    need(n);
+    v.assign(s_, pos_, n);
+    pos_ += n;
+  }
+  void get(VecX& v) {
+    Eigen::Index n = 0;
+    get(n);
+    if (n < 0) throw std::runtime_error("stage result bytes: negative vector size");
+    need(sizeof(double) * static_cast<size_t>(n));
+    v.resize(n);
+    std::memcpy(v.data(), s_.data() + pos_, sizeof(double) * n);
+    pos_ += sizeof(double) * n;
+  }
+  bool done() const { return pos_ == s_.size(); }
+
+ private:
+  void need(size_t n) const {
+    if (n > s_.size() - pos_) throw std::runtime_error("stage result bytes: truncated");
+  }
+  const std::string& s_;
+  size_t pos_ = 0;
+};
+
+std::string stage_result_bytes(const SolvedStage& s) {
+  const solvers::SolveResult& r = s.result;
+  Bytes b;
+  b.put(r.status);
+  b.put(r.solver);
+  b.put(r.solver_status);
+  b.put(r.x);
+  b.put(r.constraint_multipliers);
+  b.put(r.bound_multipliers);
+  b.put(r.objective);
+  b.put(r.max_violation);
+  b.put(r.worst_constraint);
+  b.put(r.worst_constraint_name);
+  b.put(r.iterations);
+  b.put(r.wall_time);
+  b.put(r.counts);
+  b.put(s.warm_start_iterations);
+  b.put(s.warm_start_seconds);
+  return b.take();
+}
+
+/// The inverse of stage_result_bytes; the stage's problem is rebuilt by the caller.
+void read_stage_result(const std::string& bytes, SolvedStage& s) {
+  solvers::SolveResult& r = s.result;
+  BytesReader b(bytes);
+  b.get(r.status);
+  b.get(r.solver);
+  b.get(r.solver_status);
+  b.get(r.x);
+  b.get(r.constraint_multipliers);
+  b.get(r.bound_multipliers);
+  b.get(r.objective);
+  b.get(r.max_violation);
+  b.get(r.worst_constraint);
+  b.get(r.worst_constraint_name);
+  b.get(r.iterations);
+  b.get(r.wall_time);
+  b.get(r.counts);
+  b.get(s.warm_start_iterations);
+  b.get(s.warm_start_seconds);
+  if (!b.done()) throw std::runtime_error("stage result bytes: trailing data");
 }
 
 }  // namespace
@@ -329,7 +435,6 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   initial.boundary_state.resize(2 * n);
   initial.boundary_state << q0, qd0;
   initial.boundary_state[tx] += x_normal;
-  SolvedStage si = solve_stage("initial", initial, req.initial_solver.value_or(req.solver));
 
   // 3. final: from the last stride's end (right heel at x_final) to standing at x_final
   const double x_final = x_normal + 2 * L * nrep;
@@ -340,7 +445,31 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   fin.boundary_state.resize(2 * n);
   fin.boundary_state << q1, qd1;
   fin.boundary_state[tx] += x_final - 2 * L;
-  SolvedStage sf = solve_stage("final", fin, req.final_solver.value_or(req.solver));
+  const solvers::SolverOptions& final_options = req.final_solver.value_or(req.solver);
+
+  // 2 and 3 depend on the normal stride only: the final stage is solved in a child process while
+  // this one solves the initial stage (forked_job.hpp says why not a thread). Its progress lines
+  // are printed after the initial stage's. Should the child fail in any way, the final stage is
+  // solved here, which reproduces a genuine error where it is reported.
+  SolvedStage si, sf;
+  std::optional<ForkedJob> final_job;
+  if (req.parallel_stages)
+    final_job.emplace([&] { return stage_result_bytes(solve_stage("final", fin, final_options)); });
+  si = solve_stage("initial", initial, req.initial_solver.value_or(req.solver));
+  std::optional<std::string> final_bytes;
+  if (final_job) {
+    final_bytes = final_job->wait();
+    std::fputs(final_job->captured_stderr().c_str(), stderr);
+  }
+  if (final_bytes) {
+    sf.name = "final";
+    sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
+    read_stage_result(*final_bytes, sf);
+  } else {
+    if (final_job)
+      std::fprintf(stderr, "final stage: %s; solving it in this process\n", final_job->failure().c_str());
+    sf = solve_stage("final", fin, final_options);
+  }
   sn.shift_x = x_normal;
   sf.shift_x = 0.0;
 

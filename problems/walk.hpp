@@ -23,6 +23,9 @@ struct WalkRequest {
   std::optional<WalkingStageSpec> initial, final;
   std::optional<solvers::SolverOptions> initial_solver, final_solver;
   int samples_per_interval = 10;       ///< output and between-node checks: 10× finer than the nodes
+  /// Solve the final stage in a child process while this one solves the initial stage (both need
+  /// only the normal stride; forked_job.hpp). The result is the same either way, bit for bit.
+  bool parallel_stages = true;
 };
 
 /// One solved stage with what the report needs.

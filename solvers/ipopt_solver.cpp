@@ -300,6 +300,11 @@ class IpoptAdapter final : public Adapter {
     list.SetNumericValueIfUnset("max_cpu_time", options.max_wall_time);
     // Debian builds Ipopt with MUMPS only; say so rather than rely on the compiled-in default.
     list.SetStringValueIfUnset("linear_solver", "mumps");
+    // MUMPS' own choice (mumps_pivot_order 7, "automatic") picks SCOTCH for the walking stages'
+    // KKT systems (B-spline control points shared by neighbouring nodes: banded with dense
+    // node-local blocks). Approximate minimum degree needs 3× fewer flops there: on the normal
+    // stride's 10,534-row system 6.1e7 against 1.7e8, 28 ms against 39 ms per factorization.
+    list.SetIntegerValueIfUnset("mumps_pivot_order", 0);
   }
 
   void run(ocp::Nlp& problem, const ProblemData& data, SolveResult& result) override {

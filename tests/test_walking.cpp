@@ -316,3 +316,42 @@ TEST(WalkingStage, FivePerturbedInitialGuessesReachTheSameObjective) {
   EXPECT_LT((*hi - *lo) / *lo, 0.01) << "objectives " << ::testing::PrintToString(objectives);
   std::cout << "objectives from five perturbed guesses: " << ::testing::PrintToString(objectives) << "\n";
 }
+
+TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
+  // predyn walk solves the final stage in a forked child while it solves the initial stage; a
+  // coarse seed-mode walk of 1.3 m (initial stage, no repeated stride, final stage) both ways.
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkRequest req;
+  req.distance = 1.3;
+  req.normal = small_spec(WalkingMode::Seed);
+  req.normal.control_points = 14;  // as the perturbed-guess test: 8 do not converge
+  req.normal.zmp_points = 3;
+  req.normal.smoothing = 1e-3;
+  req.solver.quiet = true;
+  req.solver.max_iterations = 300;
+  req.samples_per_interval = 2;
+  const WalkResult parallel = solve_walk(model, req);
+  req.parallel_stages = false;
+  const WalkResult sequential = solve_walk(model, req);
+  ASSERT_EQ(parallel.stages.size(), 3u);
+  ASSERT_EQ(sequential.stages.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    const solvers::SolveResult &a = parallel.stages[i].result, &b = sequential.stages[i].result;
+    SCOPED_TRACE(parallel.stages[i].name);
+    EXPECT_EQ(parallel.stages[i].name, sequential.stages[i].name);
+    EXPECT_TRUE(solvers::succeeded(a.status)) << a.solver_status;
+    EXPECT_EQ(a.status, b.status);
+    EXPECT_EQ(a.solver_status, b.solver_status);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.objective, b.objective);
+    EXPECT_EQ(a.max_violation, b.max_violation);
+    EXPECT_EQ(a.worst_constraint_name, b.worst_constraint_name);
+    EXPECT_EQ(a.x, b.x);  // bit for bit
+    EXPECT_EQ(a.constraint_multipliers, b.constraint_multipliers);
+    EXPECT_EQ(a.counts.hessian, b.counts.hessian);
+    EXPECT_EQ(parallel.stages[i].warm_start_iterations, sequential.stages[i].warm_start_iterations);
+    std::cout << parallel.stages[i].name << ": " << a.iterations << " iterations, " << a.wall_time << " s\n";
+  }
+  EXPECT_EQ(parallel.trajectory.q, sequential.trajectory.q);
+  EXPECT_EQ(parallel.verification.replay.deviation, sequential.verification.replay.deviation);
+}

@@ -1,0 +1,116 @@
+#include "problems/forked_job.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <exception>
+#include <iostream>
+
+namespace predyn {
+
+namespace {
+
+bool write_all(int fd, const char* data, size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n;
+    size -= static_cast<size_t>(n);
+  }
+  return true;
+}
+
+std::string read_all(std::FILE* f) {
+  std::string out;
+  char buf[1 << 16];
+  off_t offset = 0;
+  for (;;) {
+    const ssize_t n = ::pread(fileno(f), buf, sizeof buf, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    out.append(buf, static_cast<size_t>(n));
+    offset += n;
+  }
+  return out;
+}
+
+}  // namespace
+
+ForkedJob::ForkedJob(const std::function<std::string()>& work) {
+  payload_ = std::tmpfile();
+  stderr_ = std::tmpfile();
+  if (!payload_ || !stderr_) {
+    failure_ = fmt::format("no temporary file for the child's output: {}", std::strerror(errno));
+    return;
+  }
+  std::cout.flush();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  pid_ = ::fork();
+  if (pid_ < 0) {
+    failure_ = fmt::format("fork failed: {}", std::strerror(errno));
+    return;
+  }
+  if (pid_ > 0) return;
+  // the child: its stderr goes to the file, its result to the other; _exit skips the destructors
+  // of the copied state
+  int code = 0;
+  if (::dup2(fileno(stderr_), STDERR_FILENO) < 0) ::_exit(5);
+  try {
+    const std::string payload = work();
+    code = write_all(fileno(payload_), payload.data(), payload.size()) ? 0 : 4;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    code = 3;
+  } catch (...) {
+    code = 3;
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::_exit(code);
+}
+
+ForkedJob::~ForkedJob() {
+  if (pid_ > 0 && !waited_) {
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  if (payload_) std::fclose(payload_);
+  if (stderr_) std::fclose(stderr_);
+}
+
+std::optional<std::string> ForkedJob::wait() {
+  if (waited_) throw std::logic_error("ForkedJob::wait called twice");
+  waited_ = true;
+  if (pid_ <= 0) return std::nullopt;  // failure_ says why
+  int status = 0;
+  pid_t r;
+  while ((r = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+  }
+  if (r < 0) {
+    failure_ = fmt::format("waitpid failed: {}", std::strerror(errno));
+    return std::nullopt;
+  }
+  stderr_text_ = read_all(stderr_);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return read_all(payload_);
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);
+    failure_ = code == 3   ? "the work threw in the child"
+               : code == 4 ? "the child could not write its result"
+                           : fmt::format("the child exited with status {}", code);
+  } else if (WIFSIGNALED(status)) {
+    failure_ = fmt::format("the child was killed by signal {} ({})", WTERMSIG(status), ::strsignal(WTERMSIG(status)));
+  } else {
+    failure_ = "the child ended abnormally";
+  }
+  return std::nullopt;
+}
+
+}  // namespace predyn
