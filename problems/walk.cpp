@@ -338,9 +338,13 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
   // take 30-50.
   std::vector<WalkingMode> chain;
   if (spec.initial_control_points.size() == 0) chain.push_back(WalkingMode::Kinematic);
+  auto mode_name = [](WalkingMode m) {
+    return m == WalkingMode::Kinematic ? "kinematic warm start" : m == WalkingMode::Seed ? "seed mode" : "contact mode";
+  };
   for (WalkingMode m : chain) {
     WalkingStageSpec warm = spec;
     warm.mode = m;
+    if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(m));
     WalkingStageProblem sp = build_walking_stage(model, warm);
     const solvers::SolveResult r = solvers::solve(*sp.problem, options);
     s.warm_start_iterations += r.iterations;
@@ -348,6 +352,7 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
     spec.initial_control_points = r.x.segment(sp.problem->variable_offset(sp.problem->trajectory_variable(sp.phase)),
                                               spec.control_points * n);
   }
+  if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(spec.mode));
   s.stage = build_walking_stage(model, spec);
   s.result = solvers::solve(*s.stage.problem, options);
   return s;
@@ -392,11 +397,26 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   const int repeats = static_cast<int>(std::floor((D - 1.25 * L - L) / (2 * L))) + 1;
   const int nrep = std::max(0, repeats);
   const double s1 = D - L - 2 * L * nrep;
-  if (!(s1 >= 0.25 * L - 1e-12 && s1 <= 1.25 * L + 1e-12))
+  if (!(s1 >= 0.25 * L - 1e-12 && s1 <= 1.25 * L + 1e-12)) {
+    // reachable with steps L: D ∈ [1.25 L + 2 L n, 2.25 L + 2 L n], n = 0, 1, …; with n strides D
+    // is reachable for step lengths in [D / (2.25 + 2n), D / (1.25 + 2n)]
+    if (D < 1.25 * L)
+      throw std::invalid_argument(fmt::format(
+          "walk: a distance of {} m is shorter than the shortest walk with {} m steps, {:.3f} m (a first step of a "
+          "quarter step, one step and the feet joining); --step-length {:.3f} or shorter composes it",
+          D, L, 1.25 * L, D / 1.25));
+    const int below = static_cast<int>(std::floor((D - 2.25 * L) / (2 * L)));
+    const double lo = 2.25 * L + 2 * L * below, hi = lo + L;
+    double best = 0.0;
+    for (int m = 0; m <= below + 1; ++m)
+      for (double cand : {D / (2.25 + 2 * m), D / (1.25 + 2 * m)})
+        if (best == 0.0 || std::abs(cand - L) < std::abs(best - L)) best = cand;
     throw std::invalid_argument(fmt::format(
-        "walk: a distance of {} m cannot be composed from steps of {} m (the shortest walk is {:.3f} m: a first step "
-        "of a quarter step, one step and the feet joining)",
-        D, L, 1.25 * L));
+        "walk: a distance of {} m cannot be composed from steps of {} m: the nearest distances that can are {:.3f} m "
+        "and {:.3f} m (a first step of a quarter to 1.25 steps, one step, whole strides and the feet joining); "
+        "--step-length {:.3f} composes {} m",
+        D, L, lo, hi, best, D));
+  }
 
   WalkResult out;
   out.normal_repeats = nrep;
@@ -459,6 +479,7 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   std::optional<std::string> final_bytes;
   if (final_job) {
     final_bytes = final_job->wait();
+    if (!final_options.quiet) std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
     std::fputs(final_job->captured_stderr().c_str(), stderr);
   }
   if (final_bytes) {

@@ -355,3 +355,23 @@ TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
   EXPECT_EQ(parallel.trajectory.q, sequential.trajectory.q);
   EXPECT_EQ(parallel.verification.replay.deviation, sequential.verification.replay.deviation);
 }
+
+TEST(Walk, ADistanceStepsCannotComposeNamesTheNearestOnesAndAStepLengthThatCan) {
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkRequest req;  // 0.65 m steps: 0.8125–1.4625 m, 2.1125–2.7625 m, … can be composed
+  auto message = [&](double d) {
+    req.distance = d;
+    try {
+      solve_walk(model, req);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string gap = message(2.0);
+  EXPECT_NE(gap.find("nearest distances that can are 1.463 m and 2.113 m"), std::string::npos) << gap;
+  EXPECT_NE(gap.find("--step-length 0.615 composes 2 m"), std::string::npos) << gap;  // 2 = 0.25 L + L + 2L
+  const std::string short_walk = message(0.5);
+  EXPECT_NE(short_walk.find("shortest walk with 0.65 m steps, 0.812 m"), std::string::npos) << short_walk;
+  EXPECT_NE(short_walk.find("--step-length 0.400 or shorter"), std::string::npos) << short_walk;
+}
