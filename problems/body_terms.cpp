@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "dynamics/lagrangian.hpp"
@@ -261,13 +262,18 @@ namespace {
 /// the body leaves τ and Jᵀ F unchanged (gravity enters through ∂V/∂q, constant in them), and M
 /// does not depend on them while their own block of M is constant (m aᵢ·aⱼ), so the Christoffel
 /// symbols that would multiply two of their velocities vanish. This spares the Hessian six of its
-/// finite-difference sweeps per sample. Not for the ZMP moments, taken about the world origin.
-std::vector<bool> linear_from_accelerations(int num_inputs, const Model& model, bool translations) {
+/// finite-difference sweeps per sample. Not for the ZMP moments, taken about the world origin, nor
+/// for a translation with a passive law (a polynomial in its q; possible if a model marks it
+/// actuated).
+std::vector<bool> linear_from_accelerations(int num_inputs, const Model& model, bool translations,
+                                            const std::vector<PassiveJointTorque>& passive = {}) {
   const int nq = model.nq;
   std::vector<bool> lin(num_inputs, false);
   for (int i = 2 * nq; i < num_inputs; ++i) lin[i] = true;
   if (translations)
-    for (int j = 0; j < root_translations(model); ++j) lin[j] = lin[nq + j] = true;
+    for (int j = 0; j < root_translations(model); ++j)
+      if (std::none_of(passive.begin(), passive.end(), [j](const PassiveJointTorque& l) { return l.joint == j; }))
+        lin[j] = lin[nq + j] = true;
   return lin;
 }
 }  // namespace
@@ -285,7 +291,7 @@ std::vector<bool> PointPositionTerm::linear_inputs() const {
 }
 
 std::vector<bool> JointTorqueTerm::linear_inputs() const {
-  return linear_from_accelerations(num_inputs(), model_, true);
+  return linear_from_accelerations(num_inputs(), model_, true, passive_);
 }
 
 std::vector<bool> ZmpMomentsTerm::linear_inputs() const {
@@ -293,7 +299,7 @@ std::vector<bool> ZmpMomentsTerm::linear_inputs() const {
 }
 
 std::vector<bool> ContactTorqueTerm::linear_inputs() const {
-  return linear_from_accelerations(num_inputs(), model_, true);
+  return linear_from_accelerations(num_inputs(), model_, true, passive_);
 }
 
 std::string ContactTorqueTerm::output_name(int r) const { return "tau " + model_.joints[rows_[r]].name; }

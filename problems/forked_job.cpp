@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <thread>
 
 namespace predyn {
 
@@ -51,6 +54,7 @@ ForkedJob::ForkedJob(const std::function<std::string()>& work) {
   std::cout.flush();
   std::fflush(stdout);
   std::fflush(stderr);
+  const pid_t parent = ::getpid();
   pid_ = ::fork();
   if (pid_ < 0) {
     failure_ = fmt::format("fork failed: {}", std::strerror(errno));
@@ -58,8 +62,9 @@ ForkedJob::ForkedJob(const std::function<std::string()>& work) {
   }
   if (pid_ > 0) return;
   // the child: its stderr goes to the file, its result to the other; _exit skips the destructors
-  // of the copied state
+  // of the copied state. It dies with the caller (also if that happened before this line).
   int code = 0;
+  if (::prctl(PR_SET_PDEATHSIG, SIGKILL) < 0 || ::getppid() != parent) ::_exit(6);
   if (::dup2(fileno(stderr_), STDERR_FILENO) < 0) ::_exit(5);
   try {
     const std::string payload = work();
@@ -86,13 +91,25 @@ ForkedJob::~ForkedJob() {
   if (stderr_) std::fclose(stderr_);
 }
 
-std::optional<std::string> ForkedJob::wait() {
+std::optional<std::string> ForkedJob::wait(double timeout_seconds) {
   if (waited_) throw std::logic_error("ForkedJob::wait called twice");
   waited_ = true;
   if (pid_ <= 0) return std::nullopt;  // failure_ says why
   int status = 0;
   pid_t r;
-  while ((r = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_seconds);
+  for (;;) {  // poll: waitpid has no timeout, and the child is usually done by the time this runs
+    r = ::waitpid(pid_, &status, WNOHANG);
+    if (r != 0 && !(r < 0 && errno == EINTR)) break;
+    if (std::chrono::steady_clock::now() >= deadline) {
+      ::kill(pid_, SIGKILL);
+      while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+      }
+      stderr_text_ = read_all(stderr_);
+      failure_ = fmt::format("the child was still running after {:.0f} s and was killed", timeout_seconds);
+      return std::nullopt;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   if (r < 0) {
     failure_ = fmt::format("waitpid failed: {}", std::strerror(errno));
@@ -104,6 +121,7 @@ std::optional<std::string> ForkedJob::wait() {
     const int code = WEXITSTATUS(status);
     failure_ = code == 3   ? "the work threw in the child"
                : code == 4 ? "the child could not write its result"
+               : code == 6 ? "the child could not tie its life to the caller's"
                            : fmt::format("the child exited with status {}", code);
   } else if (WIFSIGNALED(status)) {
     failure_ = fmt::format("the child was killed by signal {} ({})", WTERMSIG(status), ::strsignal(WTERMSIG(status)));

@@ -11,7 +11,7 @@
 /// (an exception, a crash, fork itself failing) makes wait() return nothing and failure() say
 /// why: the caller then does the work itself, which reproduces the error where it can be
 /// reported. Linux/glibc only; the child ends with _exit, running no destructors of the copied
-/// state (whose threads do not exist in it).
+/// state (whose threads do not exist in it), and is killed should the caller die first.
 
 #include <sys/types.h>
 
@@ -32,13 +32,15 @@ class ForkedJob {
   /// A child not waited for is killed: the caller is leaving (an exception) and won't use it.
   ~ForkedJob();
 
-  /// Waits for the child. Its payload when it returned normally, else nothing (see failure()).
-  /// Call once.
-  std::optional<std::string> wait();
+  /// Waits for the child, at most `timeout_seconds` (then it is killed). Its payload when it
+  /// returned normally, else nothing (see failure()). Call once.
+  std::optional<std::string> wait(double timeout_seconds = 1e9);
   /// What the child wrote to stderr (available after wait()).
   const std::string& captured_stderr() const { return stderr_text_; }
   /// Why wait() returned nothing ("" when it did not).
   const std::string& failure() const { return failure_; }
+  /// For a caller that finds the payload unusable: the reason failure() gives from now on.
+  void set_failure(std::string why) { failure_ = std::move(why); }
 
  private:
   pid_t pid_ = -1;

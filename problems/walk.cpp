@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <type_traits>
@@ -321,7 +322,9 @@ void append_stage_samples(const Model& model, const WalkingStageProblem& st, con
     append_row(out.in_contact, flags);
     append_row(out.toe_flexed, flexed);
     const Eigen::Vector2d z = zmp(model, d);
-    append_row(out.zmp, VecX(z));
+    VecX zr(2);
+    zr << z.x(), z.y();  // (VecX(z) draws a false -Warray-bounds from g++ 12's inlined AVX copy)
+    append_row(out.zmp, zr);
     append_row(out.com, VecX(d.e_total.head<3>() / d.e_total[3]));
   }
   out.contact_points = st.contact_points;
@@ -386,37 +389,59 @@ std::vector<PerturbedSolve> solve_from_perturbed_guesses(const Model& model, con
   return out;
 }
 
+namespace {
+constexpr double kComposeTolerance = 1e-12;  // relative: D exactly at an end of a range composes
+
+std::optional<WalkComposition> try_compose_walk(double D, double L) {
+  // the smallest n with D ≤ (2.25 + 2n) L; then s₁ = D − L − 2 L n must be ≥ 0.25 L
+  const double tol = kComposeTolerance * std::max(1.0, D);
+  const int n = std::max(0, static_cast<int>(std::ceil((D - 2.25 * L - tol) / (2 * L))));
+  const double s1 = D - L - 2 * L * n;
+  if (!(s1 >= 0.25 * L - tol && s1 <= 1.25 * L + tol)) return std::nullopt;
+  return WalkComposition{n, s1};
+}
+}  // namespace
+
+WalkComposition compose_walk(double D, double L) {
+  if (!(D > 0.0 && L > 0.0))
+    throw std::invalid_argument(fmt::format("walk: distance and step length must be positive, got {} m and {} m", D, L));
+  if (const std::optional<WalkComposition> c = try_compose_walk(D, L)) return *c;
+  // Composable with steps L: D ∈ [(1.25 + 2n) L, (2.25 + 2n) L], n = 0, 1, … With n strides, D is
+  // composable for step lengths in [D / (2.25 + 2n), D / (1.25 + 2n)]: suggest the end nearest to L
+  // of those ranges, rounded to 3 decimals towards the inside (and checked).
+  double best = 0.0;
+  const int max_n = static_cast<int>(D / (2.5 * L)) + 2;
+  for (int m = 0; m <= max_n; ++m) {
+    const double lo = std::ceil(1000.0 * D / (2.25 + 2 * m)) / 1000.0, hi = std::floor(1000.0 * D / (1.25 + 2 * m)) / 1000.0;
+    for (double cand : {lo, hi})
+      if (cand > 0.0 && try_compose_walk(D, cand) && (best == 0.0 || std::abs(cand - L) < std::abs(best - L)))
+        best = cand;
+  }
+  const std::string suggestion =
+      best > 0.0 ? fmt::format("; --step-length {:.3f} composes {} m", best, D) : std::string();
+  if (D < 1.25 * L)
+    throw std::invalid_argument(fmt::format(
+        "walk: a distance of {} m is shorter than the shortest walk with {} m steps, {:.3f} m (a first step of a "
+        "quarter step, one step and the feet joining){}",
+        D, L, std::ceil(1000.0 * 1.25 * L) / 1000.0, suggestion));
+  // D lies between (2.25 + 2n) L and (3.25 + 2n) L
+  const int n = static_cast<int>(std::floor((D - 2.25 * L) / (2 * L)));
+  const double below = (2.25 + 2 * n) * L, above = below + L;
+  throw std::invalid_argument(fmt::format(
+      "walk: a distance of {} m cannot be composed from steps of {} m: the nearest distances that can are {:.3f} m "
+      "and {:.3f} m (a first step of a quarter to 1.25 steps, one step, whole strides and the feet joining){}",
+      D, L, std::floor(1000.0 * below) / 1000.0, std::ceil(1000.0 * above) / 1000.0, suggestion));
+}
+
 WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   const GaitParameters& g = req.normal.gait;
   const double L = g.step_length, D = req.distance;
   const int n = model.nq;
   const int tx = model.joint_index("pelvis_tx");
   if (tx < 0) throw std::invalid_argument(fmt::format("walking needs joint 'pelvis_tx' in model '{}'", model.name));
-  // D = s₁ + L + 2 L n (initial stage: s₁ then L; n strides; final: the feet join): choose n so
-  // that the first step s₁ stays within [0.25 L, 1.25 L].
-  const int repeats = static_cast<int>(std::floor((D - 1.25 * L - L) / (2 * L))) + 1;
-  const int nrep = std::max(0, repeats);
-  const double s1 = D - L - 2 * L * nrep;
-  if (!(s1 >= 0.25 * L - 1e-12 && s1 <= 1.25 * L + 1e-12)) {
-    // reachable with steps L: D ∈ [1.25 L + 2 L n, 2.25 L + 2 L n], n = 0, 1, …; with n strides D
-    // is reachable for step lengths in [D / (2.25 + 2n), D / (1.25 + 2n)]
-    if (D < 1.25 * L)
-      throw std::invalid_argument(fmt::format(
-          "walk: a distance of {} m is shorter than the shortest walk with {} m steps, {:.3f} m (a first step of a "
-          "quarter step, one step and the feet joining); --step-length {:.3f} or shorter composes it",
-          D, L, 1.25 * L, D / 1.25));
-    const int below = static_cast<int>(std::floor((D - 2.25 * L) / (2 * L)));
-    const double lo = 2.25 * L + 2 * L * below, hi = lo + L;
-    double best = 0.0;
-    for (int m = 0; m <= below + 1; ++m)
-      for (double cand : {D / (2.25 + 2 * m), D / (1.25 + 2 * m)})
-        if (best == 0.0 || std::abs(cand - L) < std::abs(best - L)) best = cand;
-    throw std::invalid_argument(fmt::format(
-        "walk: a distance of {} m cannot be composed from steps of {} m: the nearest distances that can are {:.3f} m "
-        "and {:.3f} m (a first step of a quarter to 1.25 steps, one step, whole strides and the feet joining); "
-        "--step-length {:.3f} composes {} m",
-        D, L, lo, hi, best, D));
-  }
+  const WalkComposition composition = compose_walk(D, L);
+  const int nrep = composition.normal_repeats;
+  const double s1 = composition.first_step;
 
   WalkResult out;
   out.normal_repeats = nrep;
@@ -476,17 +501,26 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   if (req.parallel_stages)
     final_job.emplace([&] { return stage_result_bytes(solve_stage("final", fin, final_options)); });
   si = solve_stage("initial", initial, req.initial_solver.value_or(req.solver));
-  std::optional<std::string> final_bytes;
   if (final_job) {
-    final_bytes = final_job->wait();
-    if (!final_options.quiet) std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
+    // the child's two solves are bounded by the wall-time limit each (solver.hpp): past twice that
+    // and a minute, it is taken to hang, killed, and the stage solved here
+    std::optional<std::string> bytes = final_job->wait(2.0 * final_options.max_wall_time + 60.0);
+    if (bytes) {
+      try {
+        sf.name = "final";
+        sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
+        read_stage_result(*bytes, sf);
+        out.final_stage_in_child = true;
+      } catch (const std::exception& e) {
+        bytes.reset();
+        final_job->set_failure(std::string("its result could not be read: ") + e.what());
+      }
+    }
+    if (bytes && !final_options.quiet)
+      std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
     std::fputs(final_job->captured_stderr().c_str(), stderr);
   }
-  if (final_bytes) {
-    sf.name = "final";
-    sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
-    read_stage_result(*final_bytes, sf);
-  } else {
+  if (!out.final_stage_in_child) {
     if (final_job)
       std::fprintf(stderr, "final stage: %s; solving it in this process\n", final_job->failure().c_str());
     sf = solve_stage("final", fin, final_options);

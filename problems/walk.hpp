@@ -28,6 +28,17 @@ struct WalkRequest {
   bool parallel_stages = true;
 };
 
+/// How `predyn walk` reaches a distance D with steps L (the paper's Fig. 2): D = s₁ + L + 2 L n, the
+/// initial stage's first step s₁ (a quarter to 1.25 steps) and one step L, n normal strides, and
+/// the final stage's feet joining. So D ∈ [(1.25 + 2n) L, (2.25 + 2n) L] for some n ≥ 0.
+struct WalkComposition {
+  int normal_repeats = 0;  ///< n
+  double first_step = 0.0; ///< s₁, m
+};
+/// Throws std::invalid_argument for a D no n composes, naming the nearest distances that can and
+/// the step length nearest to L that composes D (rounded to millimetres, checked).
+WalkComposition compose_walk(double distance, double step_length);
+
 /// One solved stage with what the report needs.
 struct SolvedStage {
   std::string name;
@@ -74,6 +85,9 @@ struct WalkResult {
   WalkingTrajectory trajectory;
   WalkVerification verification;
   bool success = false;
+  /// The final stage's result came from the child process (WalkRequest::parallel_stages); false
+  /// when it was solved in this one, by request or because the child failed (said on stderr).
+  bool final_stage_in_child = false;
 };
 
 /// Solves one stage from `spec` (its initial control points, or else from standing by continuation:

@@ -2,7 +2,10 @@
 // crash or an abandoned child end as "nothing" with the reason, never as a hang or a bad payload.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <chrono>
 #include <cstdio>
@@ -57,7 +60,7 @@ TEST(ForkedJob, ACrashInTheChildIsAFailureNamingTheSignal) {
   EXPECT_NE(job.failure().find("signal 6"), std::string::npos) << job.failure();
 }
 
-TEST(ForkedJob, AChildNotWaitedForIsKilled) {
+TEST(ForkedJob, AChildNotWaitedForIsKilledAndReaped) {
   const auto t0 = std::chrono::steady_clock::now();
   {
     ForkedJob job([] {
@@ -66,4 +69,23 @@ TEST(ForkedJob, AChildNotWaitedForIsKilled) {
     });
   }
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  errno = 0;
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);  // no child left, not even a zombie
+  EXPECT_EQ(errno, ECHILD);
+}
+
+TEST(ForkedJob, AChildPastTheTimeoutIsKilledAndReported) {
+  ForkedJob job([] {
+    std::fprintf(stderr, "started\n");
+    ::sleep(60);
+    return std::string("late");
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(job.wait(0.3).has_value());
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  EXPECT_NE(job.failure().find("still running after 0 s and was killed"), std::string::npos) << job.failure();
+  EXPECT_EQ(job.captured_stderr(), "started\n");
+  errno = 0;
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+  EXPECT_EQ(errno, ECHILD);
 }

@@ -333,6 +333,8 @@ TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
   const WalkResult parallel = solve_walk(model, req);
   req.parallel_stages = false;
   const WalkResult sequential = solve_walk(model, req);
+  EXPECT_TRUE(parallel.final_stage_in_child);  // not the fallback, which would agree trivially
+  EXPECT_FALSE(sequential.final_stage_in_child);
   ASSERT_EQ(parallel.stages.size(), 3u);
   ASSERT_EQ(sequential.stages.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
@@ -356,22 +358,45 @@ TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
   EXPECT_EQ(parallel.verification.replay.deviation, sequential.verification.replay.deviation);
 }
 
-TEST(Walk, ADistanceStepsCannotComposeNamesTheNearestOnesAndAStepLengthThatCan) {
-  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
-  WalkRequest req;  // 0.65 m steps: 0.8125–1.4625 m, 2.1125–2.7625 m, … can be composed
-  auto message = [&](double d) {
-    req.distance = d;
+TEST(Walk, DistancesComposeAtTheEndsOfTheirRangesAndTheMessageSuggestsWhatDoes) {
+  // with steps L: D ∈ [(1.25 + 2n) L, (2.25 + 2n) L]
+  for (double L : {0.65, 0.75, 0.5}) {
+    for (int n = 0; n < 4; ++n) {
+      for (double f : {1.25, 1.7, 2.25}) {
+        const double D = (f + 2 * n) * L;
+        WalkComposition c;
+        ASSERT_NO_THROW(c = compose_walk(D, L)) << D << " m with " << L << " m steps";
+        EXPECT_EQ(c.normal_repeats, n) << D;
+        EXPECT_NEAR(c.first_step + L + 2 * L * c.normal_repeats, D, 1e-12);
+        EXPECT_GE(c.first_step, 0.25 * L - 1e-12);
+        EXPECT_LE(c.first_step, 1.25 * L + 1e-12);
+      }
+      EXPECT_THROW(compose_walk((2.75 + 2 * n) * L, L), std::invalid_argument);  // in a gap
+    }
+    EXPECT_THROW(compose_walk(1.2 * L, L), std::invalid_argument);  // shorter than the shortest
+  }
+  auto message = [](double D, double L) {
     try {
-      solve_walk(model, req);
+      compose_walk(D, L);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
     return std::string("no error");
   };
-  const std::string gap = message(2.0);
-  EXPECT_NE(gap.find("nearest distances that can are 1.463 m and 2.113 m"), std::string::npos) << gap;
-  EXPECT_NE(gap.find("--step-length 0.615 composes 2 m"), std::string::npos) << gap;  // 2 = 0.25 L + L + 2L
-  const std::string short_walk = message(0.5);
-  EXPECT_NE(short_walk.find("shortest walk with 0.65 m steps, 0.812 m"), std::string::npos) << short_walk;
-  EXPECT_NE(short_walk.find("--step-length 0.400 or shorter"), std::string::npos) << short_walk;
+  const std::string gap = message(2.0, 0.65);  // 0.65 m steps: 0.8125–1.4625 m, 2.1125–2.7625 m, …
+  EXPECT_NE(gap.find("nearest distances that can are 1.462 m and 2.113 m"), std::string::npos) << gap;
+  EXPECT_NE(gap.find("--step-length 0.615 composes 2 m"), std::string::npos) << gap;
+  const std::string short_walk = message(0.5, 0.65);
+  EXPECT_NE(short_walk.find("shortest walk with 0.65 m steps, 0.813 m"), std::string::npos) << short_walk;
+  EXPECT_NE(short_walk.find("--step-length 0.400 composes 0.5 m"), std::string::npos) << short_walk;
+  // every suggested step length composes the distance (rounded towards the inside of its range)
+  for (double D = 0.3; D < 8.0; D += 0.0137)
+    for (double L : {0.4, 0.65, 0.8}) {
+      const std::string m = message(D, L);
+      const size_t at = m.find("--step-length ");
+      if (m == "no error") continue;
+      ASSERT_NE(at, std::string::npos) << m;
+      const double suggested = std::stod(m.substr(at + 14));
+      EXPECT_NO_THROW(compose_walk(D, suggested)) << m;
+    }
 }
