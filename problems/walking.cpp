@@ -535,7 +535,9 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   // points, not by quadrature on the nodes: a spline with more control points than nodes can have
   // q̈ = 0 on every node and oscillate between them, which a node quadrature cannot see (measured).
   // Kinematic mode minimizes it alone, with a weight that makes it of order one.
-  const double smoothing = spec.mode == WalkingMode::Kinematic ? 1e-3 : spec.smoothing;
+  const double smoothing = spec.mode == WalkingMode::Kinematic                  ? 1e-3
+                           : spec.mode == WalkingMode::Seed && spec.seed_smoothing ? *spec.seed_smoothing
+                                                                                   : spec.smoothing;
   if (smoothing > 0.0) {
     MatX second(n, 3 * n);
     second << MatX::Identity(n, n), -2.0 * MatX::Identity(n, n), MatX::Identity(n, n);

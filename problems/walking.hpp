@@ -25,6 +25,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,11 @@ struct WalkingStageSpec {
   /// flat over a large set of motions (only the largest torque counts); without this term Ipopt
   /// stops anywhere in that set, including motions that oscillate between the nodes.
   double smoothing = 0.0;
+  /// The weight in seed mode, if it differs (e.g. `predyn walk --mode seed` on contact-mode stage
+  /// files). Seed mode has no ground forces to balance a less smooth motion between the ZMP rows:
+  /// measured on the 5 m walk with 1e-4, the ZMP left the support by 2.3 mm between nodes and the
+  /// initial stage took 339 iterations, while contact mode passed every check.
+  std::optional<double> seed_smoothing;
   double start_x = 0.0;              ///< world x of the right foot's footprint origin at the stage start
   /// Joint trajectory to start from (control points, control_points × nq, e.g. a seed-mode solution);
   /// empty: standing, gliding forward.

@@ -115,11 +115,16 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
     if (YamlReader::present(t["nodes"])) s.nodes = r.integer(t["nodes"], "nodes", 3, 2001);
   }
   if (const YAML::Node c = root["cost"]; YamlReader::present(c)) {
-    r.allow_keys(c, {"normalize_by_torque_limits", "smoothing"}, "cost");
+    r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing"}, "cost");
     if (YamlReader::present(c["smoothing"])) {
       s.smoothing = r.number(c["smoothing"], "smoothing");
       if (!(s.smoothing >= 0.0 && std::isfinite(s.smoothing)))
         r.fail(c["smoothing"], fmt::format("smoothing: expected a finite weight >= 0, got {}", s.smoothing));
+    }
+    if (YamlReader::present(c["seed_smoothing"])) {
+      s.seed_smoothing = r.number(c["seed_smoothing"], "seed_smoothing");
+      if (!(*s.seed_smoothing >= 0.0 && std::isfinite(*s.seed_smoothing)))
+        r.fail(c["seed_smoothing"], fmt::format("seed_smoothing: expected a finite weight >= 0, got {}", *s.seed_smoothing));
     }
     if (YamlReader::present(c["normalize_by_torque_limits"]))
       s.normalize_torques = r.boolean(c["normalize_by_torque_limits"], "normalize_by_torque_limits");

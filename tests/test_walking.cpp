@@ -400,3 +400,45 @@ TEST(Walk, DistancesComposeAtTheEndsOfTheirRangesAndTheMessageSuggestsWhatDoes) 
       EXPECT_NO_THROW(compose_walk(D, suggested)) << m;
     }
 }
+
+TEST(WalkingFiles, SeedSmoothingIsReadAndWeighsTheSmoothingInSeedModeOnly) {
+  const std::string src = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml";
+  const WalkingStageFile shipped = load_walking_stage_file(src);
+  EXPECT_EQ(shipped.spec.smoothing, 1e-4);
+  ASSERT_TRUE(shipped.spec.seed_smoothing.has_value());
+  EXPECT_EQ(*shipped.spec.seed_smoothing, 1e-3);
+  // a bad weight names its key and line
+  namespace fs = std::filesystem;
+  std::ifstream in(src);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string rel = "model: ../../dynamics/models/", abs = "model: " + std::string(PREDYN_MODELS_DIR) + "/";
+  text.replace(text.find(rel), rel.size(), abs);
+  const std::string key = "  seed_smoothing: 1.0e-3";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "  seed_smoothing: -1");
+  const fs::path f = fs::temp_directory_path() / "predyn_test_walking_seed_smoothing.yaml";
+  std::ofstream(f) << text;
+  try {
+    load_walking_stage_file(f.string());
+    ADD_FAILURE() << "a negative seed_smoothing was accepted";
+  } catch (const InputError& e) {
+    EXPECT_GT(e.line(), 0);
+    EXPECT_NE(std::string(e.what()).find("seed_smoothing"), std::string::npos) << e.what();
+  }
+  fs::remove(f);
+  // the objective at one point: seed mode takes seed_smoothing, contact mode smoothing
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  auto objective = [&](WalkingMode mode, double w, std::optional<double> seed_w) {
+    WalkingStageSpec s = small_spec(mode);
+    s.smoothing = w;
+    s.seed_smoothing = seed_w;
+    WalkingStageProblem st = build_walking_stage(model, s);
+    VecX x(st.problem->num_variables());
+    st.problem->initial_guess(x);
+    x += VecX::LinSpaced(x.size(), 0.0, 0.01);  // some curvature
+    return st.problem->objective(x);
+  };
+  EXPECT_EQ(objective(WalkingMode::Seed, 1e-4, 1e-3), objective(WalkingMode::Seed, 1e-3, std::nullopt));
+  EXPECT_NE(objective(WalkingMode::Seed, 1e-4, 1e-3), objective(WalkingMode::Seed, 1e-4, std::nullopt));
+  EXPECT_EQ(objective(WalkingMode::Contact, 1e-4, 1e-3), objective(WalkingMode::Contact, 1e-4, std::nullopt));
+}

@@ -23,7 +23,7 @@ transcription:
   friction_margin: 0.3       # contact mode: the samples' friction within (1 - 0.3) mu
 cost:
   normalize_by_torque_limits: true
-  smoothing: 1.0e-3          # + w * integral |qdd|^2 dt: picks the smooth motion among equal max torques
+  smoothing: 1.0e-3          # + w * integral |qdd|^2 dt; 1e-4 left a toe 1.1 mm in the floor between nodes
 solver:
   name: ipopt
   hessian: exact
