@@ -242,12 +242,16 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     for (int side = 0; side < 2; ++side) {
       const ContactWindow* w = nullptr;
       const FootContact mode = mode_at(side == 0 ? right : left, tau, &w);
-      // The model's foot is one rigid body (no toe joint): in the forefoot rocker and just after
-      // toe-off its toe point would dip below the floor while the real toes bend flat on it, so the
-      // toe point is neither constrained nor checked then.
+      // A rigid foot (no toe joint: the toe point on the heel's body): in the forefoot rocker and
+      // just after toe-off its toe point would dip below the floor while the real toes bend flat on
+      // it, so the toe point is neither constrained nor checked then. With a toe joint the toe
+      // point is held on the floor whenever it is in contact: pinning the rest of the foot leaves
+      // the toe joint free, and without the row the toes rose to their limit (9 cm) while carrying
+      // ground force (measured on whole_body_55dof).
+      const bool toe_joint = model.points[contacts[side * 4 + 3]].joint != model.points[contacts[side * 4]].joint;
       const bool toes_flexed =
-          mode == FootContact::Forefoot || (mode == FootContact::Swing && k > 0 &&
-                                            out.foot_mode[k - 1][side] == FootContact::Forefoot);
+          !toe_joint && (mode == FootContact::Forefoot ||
+                         (mode == FootContact::Swing && k > 0 && out.foot_mode[k - 1][side] == FootContact::Forefoot));
       for (int i = 0; i < 4; ++i) {
         const int ci = side * 4 + i;
         const Vec3 r = rest_position(contacts[ci]);
@@ -275,11 +279,15 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
           if (i == 0) l = h = at;
           if (i == 1 || i == 2) h.z() = 0.0;
           if (i == 3) l.y() = h.y() = at.y();
+          if (i == 3 && toe_joint) h.z() = 0.0;  // the toe joint's coordinate
         } else if (mode == FootContact::Forefoot && (i == 1 || i == 2)) {
           what = "push-off ";
           l.x() = h.x() = at.x();
           h.z() = 0.0;
           if (i == 1) l.y() = h.y() = at.y();
+        } else if (mode == FootContact::Forefoot && i == 3 && toe_joint) {
+          what = "push-off ";
+          h.z() = 0.0;  // the toes stay flat on the floor while the heel rises
         }
         p->add_constraint(what + pname, point_terms[ci], qin, l, h, ph.index, k);
       }

@@ -442,3 +442,34 @@ TEST(WalkingFiles, SeedSmoothingIsReadAndWeighsTheSmoothingInSeedModeOnly) {
   EXPECT_NE(objective(WalkingMode::Seed, 1e-4, 1e-3), objective(WalkingMode::Seed, 1e-4, std::nullopt));
   EXPECT_EQ(objective(WalkingMode::Contact, 1e-4, 1e-3), objective(WalkingMode::Contact, 1e-4, std::nullopt));
 }
+
+TEST(WalkingStage, ToesWithAJointAreHeldOnTheFloorInContactARigidFootsAreNot) {
+  // whole_body_55dof has toe joints: pinning the rest of a stance foot leaves them free, so the toe
+  // point's height is pinned too, flat and in the forefoot rocker (without it the toes rose 9 cm
+  // while carrying ground force). lower_body_18dof's foot is rigid: its toe z is only ≥ 0 when flat
+  // (the pose is already fixed) and exempt in the forefoot rocker.
+  auto toe_z_rows = [](const WalkingStageProblem& w, double& pinned, double& one_sided) {
+    const ocp::OcpProblem& p = *w.problem;
+    VecX xl(p.num_variables()), xu(p.num_variables()), gl(p.num_constraints()), gu(p.num_constraints());
+    p.bounds(xl, xu, gl, gu);
+    pinned = one_sided = 0;
+    for (int i = 0; i < p.num_constraints(); ++i) {
+      const auto info = p.constraint_row_info(i);
+      const std::string& o = info.output_name;  // "left_toe z"
+      if (o.size() < 2 || o.compare(o.size() - 2, 2, " z") != 0 || info.term_name.find("_toe") == std::string::npos)
+        continue;
+      if (info.term_name.rfind("stance ", 0) != 0 && info.term_name.rfind("push-off ", 0) != 0) continue;
+      if (gl[i] == 0.0 && gu[i] == 0.0) ++pinned;
+      else if (gl[i] == 0.0 && !(gu[i] < 1e19)) ++one_sided;
+    }
+  };
+  double pinned = 0, one_sided = 0;
+  const WalkingStageFile wb = load_walking_stage_file(std::string(PREDYN_SOURCE_DIR) + "/problems/walking/whole_body/normal.yaml");
+  toe_z_rows(build_walking_stage(*wb.model, wb.spec), pinned, one_sided);
+  EXPECT_GT(pinned, 0);
+  EXPECT_EQ(one_sided, 0);
+  const WalkingStageFile lb = load_walking_stage_file(std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml");
+  toe_z_rows(build_walking_stage(*lb.model, lb.spec), pinned, one_sided);
+  EXPECT_EQ(pinned, 0);
+  EXPECT_GT(one_sided, 0);
+}
