@@ -42,6 +42,13 @@ std::string read_all(std::FILE* f) {
   return out;
 }
 
+void kill_and_reap(pid_t pid) {
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+}
+
 }  // namespace
 
 ForkedJob::ForkedJob(const std::function<std::string()>& work) {
@@ -82,10 +89,7 @@ ForkedJob::ForkedJob(const std::function<std::string()>& work) {
 
 ForkedJob::~ForkedJob() {
   if (pid_ > 0 && !waited_) {
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
+    kill_and_reap(pid_);
   }
   if (payload_) std::fclose(payload_);
   if (stderr_) std::fclose(stderr_);
@@ -102,9 +106,7 @@ std::optional<std::string> ForkedJob::wait(double timeout_seconds) {
     r = ::waitpid(pid_, &status, WNOHANG);
     if (r != 0 && !(r < 0 && errno == EINTR)) break;
     if (std::chrono::steady_clock::now() >= deadline) {
-      ::kill(pid_, SIGKILL);
-      while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-      }
+      kill_and_reap(pid_);
       stderr_text_ = read_all(stderr_);
       failure_ = fmt::format("the child was still running after {:.0f} s and was killed", timeout_seconds);
       return std::nullopt;

@@ -36,6 +36,16 @@ void perturbed_point(const ocp::OcpProblem& p, unsigned seed, VecX& x, VecX& lam
   for (int j = 0; j < x.size(); ++j) x[j] += 0.05 * u(rng);
   lambda = VecX::NullaryExpr(p.num_constraints(), [&] { return u(rng); });
 }
+/// problems/walking/normal.yaml's text with its model path made absolute (to write variants of it
+/// elsewhere).
+std::string shipped_normal_stage_text() {
+  std::ifstream in(std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string rel = "model: ../../dynamics/models/", abs = "model: " + std::string(PREDYN_MODELS_DIR) + "/";
+  EXPECT_NE(text.find(rel), std::string::npos);
+  if (const size_t at = text.find(rel); at != std::string::npos) text.replace(at, rel.size(), abs);
+  return text;
+}
 }  // namespace
 
 TEST(WalkingStage, NlpDerivativesInEveryMode) {
@@ -238,12 +248,7 @@ TEST(WalkingFiles, WholeBodyStagesHoldTheUpperBody) {
 
 TEST(WalkingFiles, SamplingKeysAreReadAndCheckedAndZmpPointsAddRows) {
   namespace fs = std::filesystem;
-  const std::string src = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/normal.yaml";
-  std::ifstream in(src);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string rel = "model: ../../dynamics/models/", abs = "model: " + std::string(PREDYN_MODELS_DIR) + "/";
-  ASSERT_NE(text.find(rel), std::string::npos);
-  text.replace(text.find(rel), rel.size(), abs);
+  std::string text = shipped_normal_stage_text();
   const std::string key = "transcription:\n";
   ASSERT_NE(text.find(key), std::string::npos);
   const fs::path dir = fs::temp_directory_path() / "predyn_test_walking_zmp_points";
@@ -409,10 +414,7 @@ TEST(WalkingFiles, SeedSmoothingIsReadAndWeighsTheSmoothingInSeedModeOnly) {
   EXPECT_EQ(*shipped.spec.seed_smoothing, 1e-3);
   // a bad weight names its key and line
   namespace fs = std::filesystem;
-  std::ifstream in(src);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string rel = "model: ../../dynamics/models/", abs = "model: " + std::string(PREDYN_MODELS_DIR) + "/";
-  text.replace(text.find(rel), rel.size(), abs);
+  std::string text = shipped_normal_stage_text();
   const std::string key = "  seed_smoothing: 1.0e-3";
   ASSERT_NE(text.find(key), std::string::npos);
   text.replace(text.find(key), key.size(), "  seed_smoothing: -1");
