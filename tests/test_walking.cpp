@@ -475,3 +475,16 @@ TEST(WalkingStage, ToesWithAJointAreHeldOnTheFloorInContactARigidFootsAreNot) {
   EXPECT_EQ(pinned, 0);
   EXPECT_GT(one_sided, 0);
 }
+
+TEST(WalkingFiles, TheWholeBodyFinalStageHasNodeIntervalsShortEnoughToReplayALoadedToe) {
+  // The standstill loads a toe with ~390 N; under the replay's prescribed forces the 0.14 kg toe is
+  // an inverted pendulum with a ~3 ms time constant, and over 54 ms intervals the replay drifted
+  // 1.7e-2 rad (bound 1e-3). With 27 ms intervals it stays at 4.3e-6 rad (measured on the 5 m walk).
+  const std::string dir = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/";
+  const WalkingStageFile wb = load_walking_stage_file(dir + "whole_body/final.yaml");
+  const double stride = 2.0 * wb.spec.gait.step_length / wb.spec.gait.speed;
+  EXPECT_LE(stride / (wb.spec.nodes - 1), 0.03);
+  EXPECT_GT(wb.spec.control_points, 28);  // 28 left the warm start unconverged with 41 nodes
+  const WalkingStageFile lb = load_walking_stage_file(dir + "final.yaml");  // rigid feet: the stride's nodes
+  EXPECT_EQ(lb.spec.nodes, 21);
+}

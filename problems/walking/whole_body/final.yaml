@@ -16,8 +16,14 @@ gait:
   heel_rocker: 0.05          # heel strike to foot flat (healthy ~8% of the cycle, before the other toe-off)
 transcription:
   degree: 4
-  control_points: 28         # per joint profile
-  nodes: 21                  # contact switches (multiples of 0.05 of the stride) fall on nodes
+  # Twice the nodes of the other stages (27 ms intervals): the standstill loads a toe with ~390 N
+  # (it extends the support forward while the body stops), and a 0.14 kg toe pressed 2.5 cm below
+  # its joint axis is an inverted pendulum with a time constant of ~3 ms under the replay's
+  # prescribed forces. Over 54 ms intervals the replay drifted 1.7e-2 rad from a 1e-8 rad/s²
+  # mismatch (bound 1e-3) and the toe dipped 1.11 mm between nodes; with 41 nodes 4.3e-6 rad and
+  # 0.60 mm. More control points to match: 28 with 41 nodes left the warm start unconverged.
+  control_points: 48         # per joint profile
+  nodes: 41                  # contact switches (multiples of 0.05 of the stride) fall on nodes
   force_points: 3            # contact mode: force samples inside each node interval
   min_normal_force: 0.03     # contact mode: body weights at least, per loaded point on each sample
   friction_margin: 0.3       # contact mode: the samples' friction within (1 - 0.3) mu
