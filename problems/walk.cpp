@@ -349,7 +349,12 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
     warm.mode = m;
     if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(m));
     WalkingStageProblem sp = build_walking_stage(model, warm);
-    const solvers::SolveResult r = solvers::solve(*sp.problem, options);
+    // the kinematic warm start with the exact Hessian whatever the caller's choice, so that an
+    // L-BFGS solve is compared from the same start (with L-BFGS the warm start itself did not
+    // converge in 500 iterations)
+    solvers::SolverOptions warm_options = options;
+    if (m == WalkingMode::Kinematic) warm_options.hessian = solvers::HessianMode::Exact;
+    const solvers::SolveResult r = solvers::solve(*sp.problem, warm_options);
     s.warm_start_iterations += r.iterations;
     s.warm_start_seconds += r.wall_time;
     spec.initial_control_points = r.x.segment(sp.problem->variable_offset(sp.problem->trajectory_variable(sp.phase)),

@@ -78,6 +78,7 @@ simulation:
   max_newton_iterations: 300
   max_step_length: 0.01
   lag_iterations: 2
+  step_halvings: 8          # a failed step is retried in halves this deep: the 2 mm run's step 97 needs 1/32
 output:
   torque: {body: right_shank, joint: right_knee_flexion}   # about the right knee axis, moving with the shank
   frames_every: 2
