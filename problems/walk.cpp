@@ -584,8 +584,10 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
                                           tr.in_contact(i, c) > 0.5 ? " (in contact)" : "");
       }
       const bool contact = tr.in_contact(i, c) > 0.5;
-      if (contact && was_in_contact[c] && !flexed)
-        v.max_stance_slip = std::max(v.max_stance_slip, (w - anchor[c]).head<2>().norm());
+      if (contact && was_in_contact[c] && !flexed && (w - anchor[c]).head<2>().norm() > v.max_stance_slip) {
+        v.max_stance_slip = (w - anchor[c]).head<2>().norm();
+        v.stance_slip_worst = fmt::format("{} at t = {:.3f} s", pt.name, tr.time[i]);
+      }
       if (contact && !was_in_contact[c]) anchor[c] = w;
       was_in_contact[c] = contact;
       if (contact) support.emplace_back(flexed ? anchor[c].x() : w.x(), flexed ? anchor[c].y() : w.y());

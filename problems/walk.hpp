@@ -71,6 +71,7 @@ struct WalkVerification {
   double max_penetration = 0.0;        ///< m, deepest foot point below the ground between nodes (≥ 0)
   std::string penetration_worst;       ///< the deepest point and when
   double max_stance_slip = 0.0;        ///< m, largest horizontal drift of a scheduled contact point
+  std::string stance_slip_worst;       ///< that point and when
   double max_joint_limit_violation = 0.0;  ///< rad or m
   double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
   std::string zmp_worst;               ///< when, where, and the vertical ground force there

@@ -361,6 +361,11 @@ TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
   }
   EXPECT_EQ(parallel.trajectory.q, sequential.trajectory.q);
   EXPECT_EQ(parallel.verification.replay.deviation, sequential.verification.replay.deviation);
+  // the report names where a stance point drifted most between the nodes
+  EXPECT_GT(parallel.verification.max_stance_slip, 0.0);
+  EXPECT_NE(parallel.verification.stance_slip_worst.find(" at t = "), std::string::npos)
+      << parallel.verification.stance_slip_worst;
+  EXPECT_EQ(parallel.verification.stance_slip_worst, sequential.verification.stance_slip_worst);
 }
 
 TEST(Walk, DistancesComposeAtTheEndsOfTheirRangesAndTheMessageSuggestsWhatDoes) {
