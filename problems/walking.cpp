@@ -116,6 +116,9 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   const double L = g.step_length, T = 2.0 * L / g.speed, d = g.double_support;
   const double s1 = spec.first_step > 0.0 ? spec.first_step : 0.5 * L;
   const WalkingStage stage = spec.stage;
+  if (stage == WalkingStage::Normal && spec.standing_posture != 0.0)
+    bad(fmt::format("walking normal stage: standing_posture {} given, but the normal stage does not stand",
+                    spec.standing_posture));
   // contact schedule of the stage (see the header) and the swing mid-times that get the clearance
   const double X = spec.start_x;
   const double f = g.push_off, hr = g.heel_rocker;
@@ -579,6 +582,18 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
                       rest);
     p->add_constraint("standing still qdd", id, {p->channel_at(ph, QDD, rest)}, VecX::Zero(n), VecX::Zero(n),
                       ph.index, rest);
+    // Standing upright: w Σ_j q_j² at the standing node over every joint but the pelvis
+    // translations (q = 0 is the model's upright stance). The min-max sees only the largest torque
+    // of the stage, so the posture at rest was free, and the smoothing left it on the way to the
+    // gait: the 5 m walk started and ended leaning 20° (the lean bound), yawed 14°, knees bent
+    // 34–41°. Bounds on the resting pelvis instead doubled the stages' iterations (measured).
+    if (spec.standing_posture > 0.0) {
+      VecX wq = VecX::Ones(n);
+      for (int j = 0; j < n; ++j)
+        if (model.joints[j].type == JointType::Prismatic && !model.joints[j].actuated) wq[j] = 0.0;
+      p->add_cost("standing posture", std::make_shared<WeightedSquaresTerm>(wq), {p->channel_at(ph, Q, rest)},
+                  spec.standing_posture, -1, ph.index, rest);
+    }
     // Continuity (Eq. 7) imposed exactly: a clamped B-spline's end value is its end control point and
     // its end velocity p (P_last − P_next) / (T Δ) with Δ the first/last knot span, so fixing the two
     // end control points by equal bounds makes q and q̇ match the neighbouring stage to rounding.

@@ -106,6 +106,9 @@ struct WalkingStageSpec {
   /// measured on the 5 m walk with 1e-4, the ZMP left the support by 2.3 mm between nodes and the
   /// initial stage took 339 iterations, while contact mode passed every check.
   std::optional<double> seed_smoothing;
+  /// Initial and final stages: weight w of w Σ_j q_j² at the standing node, over every joint but
+  /// the virtual translations (q = 0 is the model's upright stance; 0: the posture at rest is free).
+  double standing_posture = 0.0;
   double start_x = 0.0;              ///< world x of the right foot's footprint origin at the stage start
   /// Joint trajectory to start from (control points, control_points × nq, e.g. a seed-mode solution);
   /// empty: standing, gliding forward.

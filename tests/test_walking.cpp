@@ -493,3 +493,54 @@ TEST(WalkingFiles, TheWholeBodyFinalStageHasNodeIntervalsShortEnoughToReplayALoa
   const WalkingStageFile lb = load_walking_stage_file(dir + "final.yaml");  // rigid feet: the stride's nodes
   EXPECT_EQ(lb.spec.nodes, 21);
 }
+
+TEST(WalkingFiles, StandingPostureWeighsTheRestingJointsOfTheInitialAndFinalStagesOnly) {
+  // cost.standing_posture adds w Σ_j q_j² at the standing node, over every joint but the virtual
+  // translations (q = 0 is the upright stance); without it the walk stood leaning 20°, knees bent.
+  namespace fs = std::filesystem;
+  const std::string dir = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/";
+  for (const char* stage : {"initial.yaml", "final.yaml", "whole_body/initial.yaml", "whole_body/final.yaml"})
+    EXPECT_EQ(load_walking_stage_file(dir + stage).spec.standing_posture, 1.0) << stage;
+  // a normal stage does not stand: the key is an error there (file, line, key)
+  std::string text = shipped_normal_stage_text();
+  const std::string key = "  normalize_by_torque_limits: true\n";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), key + "  standing_posture: 1.0\n");
+  const fs::path f = fs::temp_directory_path() / "predyn_test_walking_standing_posture.yaml";
+  std::ofstream(f) << text;
+  try {
+    load_walking_stage_file(f.string());
+    ADD_FAILURE() << "standing_posture was accepted in a normal stage";
+  } catch (const InputError& e) {
+    EXPECT_GT(e.line(), 0);
+    EXPECT_NE(std::string(e.what()).find("standing_posture"), std::string::npos) << e.what();
+  }
+  fs::remove(f);
+  // the objective: exactly w Σ_j q_j² of the standing node more (initial stage: τ = 0)
+  WalkingStageFile initial = load_walking_stage_file(dir + "initial.yaml");
+  const Model& model = *initial.model;
+  WalkingStageSpec spec = initial.spec;
+  spec.boundary_state = VecX::Zero(2 * model.nq);
+  spec.boundary_state[model.joint_index("pelvis_tx")] = 0.8;
+  auto objective_and_rest = [&](double w, VecX& q_rest) {
+    spec.standing_posture = w;
+    const WalkingStageProblem st = build_walking_stage(model, spec);
+    VecX x(st.problem->num_variables());
+    st.problem->initial_guess(x);
+    x.array() += 0.05;  // a posture away from upright
+    q_rest = st.problem->sample(st.phase, 0, 0.0, x);
+    return st.problem->objective(x);
+  };
+  VecX q_with, q_without;
+  const double with = objective_and_rest(2.0, q_with), without = objective_and_rest(0.0, q_without);
+  ASSERT_EQ(q_with, q_without);
+  double expected = 0.0;
+  for (int j = 0; j < model.nq; ++j)
+    if (!(model.joints[j].type == JointType::Prismatic && !model.joints[j].actuated)) expected += q_with[j] * q_with[j];
+  EXPECT_GT(expected, 1e-3);
+  EXPECT_NEAR(with - without, 2.0 * expected, 1e-12 * (1.0 + std::abs(with)));
+  // and the builder rejects it for a normal stage given through the API
+  WalkingStageSpec normal = small_spec(WalkingMode::Seed);
+  normal.standing_posture = 1.0;
+  EXPECT_THROW(build_walking_stage(model, normal), std::invalid_argument);
+}

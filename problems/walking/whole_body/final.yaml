@@ -29,6 +29,7 @@ transcription:
   friction_margin: 0.3       # contact mode: the samples' friction within (1 - 0.3) mu
 cost:
   normalize_by_torque_limits: true
+  standing_posture: 1.0       # + w * sum q_j^2 at rest (q = 0 upright): without it the walk stood leaning 20 deg, knees 34-41 deg
   smoothing: 1.0e-3          # + w * integral |qdd|^2 dt; 1e-4 left a toe 1.1 mm in the floor between nodes
 solver:
   name: ipopt
