@@ -588,6 +588,10 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
         v.max_stance_slip = (w - anchor[c]).head<2>().norm();
         v.stance_slip_worst = fmt::format("{} at t = {:.3f} s", pt.name, tr.time[i]);
       }
+      if (contact && !flexed && w.z() > v.max_contact_lift) {
+        v.max_contact_lift = w.z();
+        v.contact_lift_worst = fmt::format("{} at t = {:.3f} s", pt.name, tr.time[i]);
+      }
       if (contact && !was_in_contact[c]) anchor[c] = w;
       was_in_contact[c] = contact;
       if (contact) support.emplace_back(flexed ? anchor[c].x() : w.x(), flexed ? anchor[c].y() : w.y());

@@ -72,6 +72,8 @@ struct WalkVerification {
   std::string penetration_worst;       ///< the deepest point and when
   double max_stance_slip = 0.0;        ///< m, largest horizontal drift of a scheduled contact point
   std::string stance_slip_worst;       ///< that point and when
+  double max_contact_lift = 0.0;       ///< m, highest a scheduled contact point rises off the floor
+  std::string contact_lift_worst;      ///< that point and when
   double max_joint_limit_violation = 0.0;  ///< rad or m
   double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
   std::string zmp_worst;               ///< when, where, and the vertical ground force there

@@ -133,6 +133,8 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        {"penetration_worst", v.penetration_worst},
                        {"max_stance_slip_m", v.max_stance_slip},
                        {"stance_slip_worst", v.stance_slip_worst},
+                       {"max_contact_lift_m", v.max_contact_lift},
+                       {"contact_lift_worst", v.contact_lift_worst},
                        {"max_joint_limit_violation", v.max_joint_limit_violation},
                        {"max_zmp_outside_support_m", v.max_zmp_outside},
                        {"zmp_worst", v.zmp_worst},
@@ -164,10 +166,11 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
                        s.name, solvers::to_string(s.result.status), s.result.objective, s.result.iterations,
                        s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
   out << fmt::format(
-      "  between nodes: penetration {:.2e} m, stance slip {:.2e} m ({}), joint limits {:.2e}, ZMP outside {:.2e} m; "
-      "junction jumps q {:.1e} qd {:.1e}\n",
-      v.max_penetration, v.max_stance_slip, v.stance_slip_worst.empty() ? "none" : v.stance_slip_worst,
-      v.max_joint_limit_violation, v.max_zmp_outside, v.max_junction_jump_q, v.max_junction_jump_qd);
+      "  between nodes: penetration {:.2e} m, contact points lift {:.2e} m ({}) and slip {:.2e} m ({}), joint limits "
+      "{:.2e}, ZMP outside {:.2e} m; junction jumps q {:.1e} qd {:.1e}\n",
+      v.max_penetration, v.max_contact_lift, v.contact_lift_worst.empty() ? "none" : v.contact_lift_worst,
+      v.max_stance_slip, v.stance_slip_worst.empty() ? "none" : v.stance_slip_worst, v.max_joint_limit_violation,
+      v.max_zmp_outside, v.max_junction_jump_q, v.max_junction_jump_qd);
   if (v.replay.deviation >= 0)
     out << fmt::format(
         "  forward-dynamics replay: deviation {:.2e} ({}); forces within {:.1f} N of the interpolated samples ({}), "

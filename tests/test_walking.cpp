@@ -366,6 +366,10 @@ TEST(Walk, TheFinalStageSolvedInAChildProcessIsBitForBitTheSequentialOne) {
   EXPECT_NE(parallel.verification.stance_slip_worst.find(" at t = "), std::string::npos)
       << parallel.verification.stance_slip_worst;
   EXPECT_EQ(parallel.verification.stance_slip_worst, sequential.verification.stance_slip_worst);
+  // and how high one rose off the floor while scheduled in contact (held at z = 0 on the nodes)
+  EXPECT_GT(parallel.verification.max_contact_lift, 0.0);
+  EXPECT_LT(parallel.verification.max_contact_lift, 5e-3);
+  EXPECT_NE(parallel.verification.contact_lift_worst.find(" at t = "), std::string::npos);
 }
 
 TEST(Walk, DistancesComposeAtTheEndsOfTheirRangesAndTheMessageSuggestsWhatDoes) {
