@@ -46,6 +46,24 @@ std::string shipped_normal_stage_text() {
   if (const size_t at = text.find(rel); at != std::string::npos) text.replace(at, rel.size(), abs);
   return text;
 }
+
+/// The shipped normal stage with `from` replaced by `to` must be rejected, naming `key` and a line.
+void expect_edited_normal_stage_rejected(const std::string& from, const std::string& to, const std::string& key) {
+  namespace fs = std::filesystem;
+  std::string text = shipped_normal_stage_text();
+  ASSERT_NE(text.find(from), std::string::npos) << from;
+  text.replace(text.find(from), from.size(), to);
+  const fs::path f = fs::temp_directory_path() / ("predyn_test_walking_" + key + ".yaml");
+  std::ofstream(f) << text;
+  try {
+    load_walking_stage_file(f.string());
+    ADD_FAILURE() << "the edited normal stage was accepted: " << to;
+  } catch (const InputError& e) {
+    EXPECT_GT(e.line(), 0);
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+  fs::remove(f);
+}
 }  // namespace
 
 TEST(WalkingStage, NlpDerivativesInEveryMode) {
@@ -422,21 +440,7 @@ TEST(WalkingFiles, SeedSmoothingIsReadAndWeighsTheSmoothingInSeedModeOnly) {
   ASSERT_TRUE(shipped.spec.seed_smoothing.has_value());
   EXPECT_EQ(*shipped.spec.seed_smoothing, 1e-3);
   // a bad weight names its key and line
-  namespace fs = std::filesystem;
-  std::string text = shipped_normal_stage_text();
-  const std::string key = "  seed_smoothing: 1.0e-3";
-  ASSERT_NE(text.find(key), std::string::npos);
-  text.replace(text.find(key), key.size(), "  seed_smoothing: -1");
-  const fs::path f = fs::temp_directory_path() / "predyn_test_walking_seed_smoothing.yaml";
-  std::ofstream(f) << text;
-  try {
-    load_walking_stage_file(f.string());
-    ADD_FAILURE() << "a negative seed_smoothing was accepted";
-  } catch (const InputError& e) {
-    EXPECT_GT(e.line(), 0);
-    EXPECT_NE(std::string(e.what()).find("seed_smoothing"), std::string::npos) << e.what();
-  }
-  fs::remove(f);
+  expect_edited_normal_stage_rejected("  seed_smoothing: 1.0e-3", "  seed_smoothing: -1", "seed_smoothing");
   // the objective at one point: seed mode takes seed_smoothing, contact mode smoothing
   const Model model = load_shipped_or_random("lower_body_18dof.yaml");
   auto objective = [&](WalkingMode mode, double w, std::optional<double> seed_w) {
@@ -501,25 +505,12 @@ TEST(WalkingFiles, TheWholeBodyFinalStageHasNodeIntervalsShortEnoughToReplayALoa
 TEST(WalkingFiles, StandingPostureWeighsTheRestingJointsOfTheInitialAndFinalStagesOnly) {
   // cost.standing_posture adds w Σ_j q_j² at the standing node, over every joint but the virtual
   // translations (q = 0 is the upright stance); without it the walk stood leaning 20°, knees bent.
-  namespace fs = std::filesystem;
   const std::string dir = std::string(PREDYN_SOURCE_DIR) + "/problems/walking/";
   for (const char* stage : {"initial.yaml", "final.yaml", "whole_body/initial.yaml", "whole_body/final.yaml"})
     EXPECT_EQ(load_walking_stage_file(dir + stage).spec.standing_posture, 1.0) << stage;
   // a normal stage does not stand: the key is an error there (file, line, key)
-  std::string text = shipped_normal_stage_text();
   const std::string key = "  normalize_by_torque_limits: true\n";
-  ASSERT_NE(text.find(key), std::string::npos);
-  text.replace(text.find(key), key.size(), key + "  standing_posture: 1.0\n");
-  const fs::path f = fs::temp_directory_path() / "predyn_test_walking_standing_posture.yaml";
-  std::ofstream(f) << text;
-  try {
-    load_walking_stage_file(f.string());
-    ADD_FAILURE() << "standing_posture was accepted in a normal stage";
-  } catch (const InputError& e) {
-    EXPECT_GT(e.line(), 0);
-    EXPECT_NE(std::string(e.what()).find("standing_posture"), std::string::npos) << e.what();
-  }
-  fs::remove(f);
+  expect_edited_normal_stage_rejected(key, key + "  standing_posture: 1.0\n", "standing_posture");
   // the objective: exactly w Σ_j q_j² of the standing node more (initial stage: τ = 0)
   WalkingStageFile initial = load_walking_stage_file(dir + "initial.yaml");
   const Model& model = *initial.model;
