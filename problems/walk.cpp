@@ -578,19 +578,17 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
       // flexed toes (forefoot rocker) are not checked against the floor: they lie flat on it where
       // the toe was when the foot was flat (their anchor), which is the support they give
       const bool flexed = tr.toe_flexed(i, c) > 0.5;
-      if (!flexed && -w.z() > v.max_penetration) {
-        v.max_penetration = -w.z();
-        v.penetration_worst = fmt::format("{} at t = {:.3f} s{}", pt.name, tr.time[i],
-                                          tr.in_contact(i, c) > 0.5 ? " (in contact)" : "");
-      }
       const bool contact = tr.in_contact(i, c) > 0.5;
-      if (contact && was_in_contact[c] && !flexed && (w - anchor[c]).head<2>().norm() > v.max_stance_slip) {
-        v.max_stance_slip = (w - anchor[c]).head<2>().norm();
-        v.stance_slip_worst = fmt::format("{} at t = {:.3f} s", pt.name, tr.time[i]);
-      }
-      if (contact && !flexed && w.z() > v.max_contact_lift) {
-        v.max_contact_lift = w.z();
-        v.contact_lift_worst = fmt::format("{} at t = {:.3f} s", pt.name, tr.time[i]);
+      // a new worst value of a check, and where and when it happened
+      auto record = [&](double value, double& worst, std::string& where, const char* note = "") {
+        if (value <= worst) return;
+        worst = value;
+        where = fmt::format("{} at t = {:.3f} s{}", pt.name, tr.time[i], note);
+      };
+      if (!flexed) record(-w.z(), v.max_penetration, v.penetration_worst, contact ? " (in contact)" : "");
+      if (contact && !flexed) {
+        if (was_in_contact[c]) record((w - anchor[c]).head<2>().norm(), v.max_stance_slip, v.stance_slip_worst);
+        record(w.z(), v.max_contact_lift, v.contact_lift_worst);
       }
       if (contact && !was_in_contact[c]) anchor[c] = w;
       was_in_contact[c] = contact;

@@ -589,8 +589,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     // 34–41°. Bounds on the resting pelvis instead doubled the stages' iterations (measured).
     if (spec.standing_posture > 0.0) {
       VecX wq = VecX::Ones(n);
-      for (int j = 0; j < n; ++j)
-        if (model.joints[j].type == JointType::Prismatic && !model.joints[j].actuated) wq[j] = 0.0;
+      wq.head(root_translations(model)).setZero();
       p->add_cost("standing posture", std::make_shared<WeightedSquaresTerm>(wq), {p->channel_at(ph, Q, rest)},
                   spec.standing_posture, -1, ph.index, rest);
     }

@@ -116,21 +116,16 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
   }
   if (const YAML::Node c = root["cost"]; YamlReader::present(c)) {
     r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing", "standing_posture"}, "cost");
-    if (YamlReader::present(c["smoothing"])) {
-      s.smoothing = r.number(c["smoothing"], "smoothing");
-      if (!(s.smoothing >= 0.0 && std::isfinite(s.smoothing)))
-        r.fail(c["smoothing"], fmt::format("smoothing: expected a finite weight >= 0, got {}", s.smoothing));
-    }
-    if (YamlReader::present(c["seed_smoothing"])) {
-      s.seed_smoothing = r.number(c["seed_smoothing"], "seed_smoothing");
-      if (!(*s.seed_smoothing >= 0.0 && std::isfinite(*s.seed_smoothing)))
-        r.fail(c["seed_smoothing"], fmt::format("seed_smoothing: expected a finite weight >= 0, got {}", *s.seed_smoothing));
-    }
+    // a cost weight: a finite number >= 0
+    auto weight = [&](const char* key) {
+      const double w = r.number(c[key], key);
+      if (!(w >= 0.0 && std::isfinite(w))) r.fail(c[key], fmt::format("{}: expected a finite weight >= 0, got {}", key, w));
+      return w;
+    };
+    if (YamlReader::present(c["smoothing"])) s.smoothing = weight("smoothing");
+    if (YamlReader::present(c["seed_smoothing"])) s.seed_smoothing = weight("seed_smoothing");
     if (YamlReader::present(c["standing_posture"])) {
-      s.standing_posture = r.number(c["standing_posture"], "standing_posture");
-      if (!(s.standing_posture >= 0.0 && std::isfinite(s.standing_posture)))
-        r.fail(c["standing_posture"],
-               fmt::format("standing_posture: expected a finite weight >= 0, got {}", s.standing_posture));
+      s.standing_posture = weight("standing_posture");
       if (s.stage == WalkingStage::Normal)
         r.fail(c["standing_posture"], "standing_posture: the normal stage does not stand (initial and final stages only)");
     }
