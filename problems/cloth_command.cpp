@@ -285,6 +285,7 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
 int run_cloth(const ClothCommandOptions& options, std::ostream& out, std::ostream& err) {
   ClothScenario sc = load_cloth_scenario(options.file);
   if (options.frames_every > 0) sc.frames_every = options.frames_every;
+  if (options.threads > 0) sc.model.solver.threads = options.threads;
   const std::string dir = options.out_dir.empty() ? "results/cloth/" + sc.name : options.out_dir;
   const ClothRunResult res = simulate_cloth(sc, dir, options.quiet, err);
   if (!res.converged) {

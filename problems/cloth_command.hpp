@@ -17,6 +17,7 @@ struct ClothCommandOptions {
   std::string file, out_dir;
   bool quiet = false;
   int frames_every = 0;  ///< 0: the file's output.frames_every
+  int threads = 0;       ///< 1 or 2 threads per evaluation; 0: the scenario's (2 on a machine with ≥ 2 cores)
 };
 
 /// Exit status: 0 done; 1 a step failed to converge (message names time, residual and worst node;

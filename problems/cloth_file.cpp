@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <initializer_list>
+#include <thread>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -374,6 +375,8 @@ ClothScenario load_cloth_scenario(const std::string& path) {
     sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);
     if (YamlReader::present(s["settle_steps"])) sc.settle_steps = r.integer(s["settle_steps"], "simulation.settle_steps", 0, 10000);
     auto& so = model.solver;
+    // not a property of the task: the machine's (the results do not depend on it, to the bit)
+    so.threads = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
     if (YamlReader::present(s["integration"]))
       so.integration = one_of<cloth::Integration>(r, s["integration"], "simulation.integration",
                                                   {{"quasi_static", cloth::Integration::quasi_static},

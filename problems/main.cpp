@@ -114,6 +114,8 @@ int main(int argc, char** argv) {
   cloth_cmd->add_option("--out", cloth_opts.out_dir, "output directory (default results/cloth/<name>)");
   cloth_cmd->add_option("--frames-every", cloth_opts.frames_every, "write a VTK frame every N steps")->check(CLI::PositiveNumber);
   cloth_cmd->add_flag("--quiet", cloth_opts.quiet, "no progress line per step");
+  cloth_cmd->add_option("--threads", cloth_opts.threads, "threads per evaluation, 1 or 2 (default 2 on a machine with >= 2 cores; same results)")
+      ->check(CLI::Range(1, 2));
 
   // muscle action lines wrapped over obstacles (issue 6): docs/muscles.md
   predyn::MusclesCommandOptions muscles_opts;

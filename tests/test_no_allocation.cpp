@@ -335,6 +335,16 @@ TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNo
   expect_third_step_allocates_nothing(model);
 }
 
+TEST(NoAllocationCloth, StepsOnTwoThreadsWithConjugateGradientsAllocateNothing) {
+  // the helper thread's kernels, node terms and CG products (helper_thread.hpp), counted on both threads
+  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
+  using namespace predyn::cloth;
+  ClothModel model = sheet_on_a_turning_ball();
+  model.solver.threads = 2;
+  model.solver.krylov_iterations = 10;
+  expect_third_step_allocates_nothing(model);
+}
+
 // ---- hand (issue 5): the per-finger block least squares, every contact model, with a row mask ----
 TEST(NoAllocationHand, FingerBlockLeastSquaresAllocatesNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";

@@ -1,5 +1,7 @@
 #include "dynamics/cloth/simulator.hpp"
 
+#include "dynamics/cloth/helper_thread.hpp"
+
 #include <cholmod.h>
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -9,7 +11,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstdlib>
 #include <limits>
 #include <numeric>
@@ -130,6 +131,8 @@ void ClothModel::validate() const {
     throw std::invalid_argument(fmt::format("contact: slip_speed must be >= 0, got {}", contact.slip_speed));
   if (solver.max_newton_iterations < 1 || !(solver.force_tolerance > 0))
     throw std::invalid_argument("solver: need max_newton_iterations >= 1 and force_tolerance > 0");
+  if (solver.threads < 1 || solver.threads > 2)
+    throw std::invalid_argument(fmt::format("solver: threads must be 1 or 2, got {}", solver.threads));
   if (!(solver.proximal_scale > 0))
     throw std::invalid_argument(fmt::format("solver: proximal_scale must be > 0, got {}", solver.proximal_scale));
 }
@@ -178,6 +181,29 @@ struct ClothSimulator::Impl {
   double seam_stiffness = 0.0;  // N/m, penalty of in_plane nodes
   // timings of the current step
   double t_assembly = 0, t_factor = 0, t_solve = 0;
+  // the second thread (SolverOptions::threads) and the kernels' ring slots of its pipelines
+  std::unique_ptr<HelperThread> helper;
+  struct MembraneSlot {
+    double energy;
+    Vec9 g;
+    Mat9 h;
+  };
+  struct HingeSlot {
+    double energy;
+    bool skip;  // zero stiffness: the element adds nothing
+    Vec12 g;
+    Mat12 h;
+  };
+  using KernelPipeline = OrderedPipeline<16, 8>;
+  KernelPipeline membrane_pipeline, hinge_pipeline;
+  std::vector<MembraneSlot> membrane_ring = std::vector<MembraneSlot>(KernelPipeline::slots);
+  std::vector<HingeSlot> hinge_ring = std::vector<HingeSlot>(KernelPipeline::slots);
+  // per node, the node terms' energies (summed on one thread in node order afterwards)
+  struct NodeEnergies {
+    double gravity, restraint, inertia;
+  };
+  std::vector<NodeEnergies> node_energy;
+  std::vector<double> pair_contact_energy, pair_friction_energy;  // per (node, body), i * nb + b
 
   ~Impl() {
     if (factor) cholmod_free_factor(&factor, &common);
@@ -284,6 +310,7 @@ struct ClothSimulator::Impl {
     for (const Belt& belt : belts)
       for (std::size_t k = 0; k < belt.nodes.size(); ++k)
         element_slots<2>({belt.nodes[k], belt.nodes[(k + 1) % belt.nodes.size()]}, belt_slots);
+    build_row_gather();
     diagonal_slots.resize(3 * n);
     for (int g = 0; g < 3 * n; ++g) diagonal_slots[g] = slot(perm_of[g], perm_of[g]);
     rhs = cholmod_zeros(3 * n, 1, CHOLMOD_REAL, &common);
@@ -322,19 +349,56 @@ struct ClothSimulator::Impl {
   bool factor_valid = false;  // the factor holds some earlier Hessian (a preconditioner)
   Eigen::VectorXd cg_x, cg_r, cg_z, cg_p, cg_q;
 
+  /// Both triangles of the pattern by rows (ascending columns): entry k of row r reads the upper
+  /// triangle's value full_src[k]. Why: a row gather keeps its sum in a register, where the
+  /// symmetric column sweep wrote every product through memory (3× slower); and summing each row
+  /// in ascending column order adds the very terms of that sweep in its order, to the bit.
+  std::vector<int> full_ptr, full_col, full_src;
+
+  void build_row_gather() {
+    const int dim = 3 * n;
+    full_ptr.assign(dim + 1, 0);
+    for (int j = 0; j < dim; ++j)
+      for (int q = col_ptr[j]; q < col_ptr[j + 1]; ++q) {
+        ++full_ptr[row_idx[q] + 1];
+        if (row_idx[q] != j) ++full_ptr[j + 1];
+      }
+    for (int r = 0; r < dim; ++r) full_ptr[r + 1] += full_ptr[r];
+    full_col.assign(full_ptr[dim], 0);
+    full_src.assign(full_ptr[dim], 0);
+    std::vector<int> fill(full_ptr.begin(), full_ptr.end() - 1);
+    // columns in ascending order: each row receives its entries sorted by column
+    for (int j = 0; j < dim; ++j)
+      for (int q = col_ptr[j]; q < col_ptr[j + 1]; ++q) {
+        const int i = row_idx[q];
+        if (i != j) {  // (j, i), i < j, lands in row j before its diagonal
+          full_col[fill[j]] = i;
+          full_src[fill[j]++] = q;
+        }
+        full_col[fill[i]] = j;
+        full_src[fill[i]++] = q;
+      }
+  }
+
   /// y = (A + shift I) v on the free dofs, A the assembled upper-triangle matrix (permuted).
   void multiply(const Eigen::VectorXd& v, double shift, Eigen::VectorXd& y) const {
     const double* a = static_cast<const double*>(matrix->x);
     const int dim = static_cast<int>(v.size());
-    y.setZero();
-    for (int j = 0; j < dim; ++j)
-      for (int q = col_ptr[j]; q < col_ptr[j + 1]; ++q) {
-        const int i = row_idx[q];
-        y[i] += a[q] * v[j];
-        if (i != j) y[j] += a[q] * v[i];
+    auto rows = [&](int part) {  // the two halves of the rows are independent
+      const int first = part == 0 ? 0 : dim / 2, last = part == 0 ? dim / 2 : dim;
+      for (int r = first; r < last; ++r) {
+        double sum = 0.0;
+        for (int k = full_ptr[r]; k < full_ptr[r + 1]; ++k) sum += a[full_src[k]] * v[full_col[k]];
+        y[r] = sum;
+        if (shift > 0) y[r] += shift * v[r] * free_dof[r];
       }
-    if (shift > 0)
-      for (int j = 0; j < dim; ++j) y[j] += shift * v[j] * free_dof[j];
+    };
+    if (helper) {
+      helper->fork_join(rows);
+    } else {
+      rows(0);
+      rows(1);
+    }
   }
   std::vector<double> free_dof;  // 1 for free dofs, 0 for held ones (permuted numbering)
 
@@ -449,6 +513,10 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
   for (int i = 0; i < n; ++i)
     if (m.constrained[i])
       for (int r = 0; r < 3; ++r) m.free_dof[m.perm_of[3 * i + r]] = 0.0;
+  m.node_energy.resize(n);
+  m.pair_contact_energy.assign(n * m.nb, 0.0);
+  m.pair_friction_energy.assign(n * m.nb, 0.0);
+  if (model_.solver.threads >= 2) m.helper = std::make_unique<HelperThread>();
   m.cells.resize(n);
   m.touching.assign(n, 0);
   m.backup_x.assign(model_.solver.max_step_halvings + 2, Mat3X::Zero(3, n));
@@ -498,32 +566,46 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
   if (hessian) std::fill(m.values(), m.values() + m.matrix->nzmax, 0.0);
   const ClothMesh& mesh = model.mesh;
   const double t = model.material.thickness;
-  Vec9 g9;
-  Mat9 h9;
-  for (int e = 0; e < mesh.num_triangles(); ++e) {
+  HelperThread* helper = m.helper.get();
+  // element kernels on both threads, their sums on this one in element order (helper_thread.hpp)
+  auto membrane_compute = [&](int e, int s) {
     const auto& tri = mesh.triangles[e];
-    en.membrane += membrane_energy(m.membrane[e], m.q, t, x.col(tri[0]), x.col(tri[1]), x.col(tri[2]),
-                                   g ? &g9 : nullptr, hessian ? &h9 : nullptr, model.solver.membrane_hessian,
-                                   model.material.compression_stiffness, &m.wrinkle_angle[e]);
+    auto& slot = m.membrane_ring[s];
+    slot.energy = membrane_energy(m.membrane[e], m.q, t, x.col(tri[0]), x.col(tri[1]), x.col(tri[2]),
+                                  g ? &slot.g : nullptr, hessian ? &slot.h : nullptr, model.solver.membrane_hessian,
+                                  model.material.compression_stiffness, &m.wrinkle_angle[e]);
+  };
+  auto membrane_consume = [&](int e, int s) {
+    const auto& tri = mesh.triangles[e];
+    const auto& slot = m.membrane_ring[s];
+    en.membrane += slot.energy;
     if (g)
-      for (int a = 0; a < 3; ++a) g->col(tri[a]) += g9.segment<3>(3 * a);
-    if (hessian) m.scatter<9>(&m.membrane_slots[81 * e], h9);
-  }
-  Vec12 g12;
-  Mat12 h12;
-  for (std::size_t k = 0; k < m.hinges.size(); ++k) {
+      for (int a = 0; a < 3; ++a) g->col(tri[a]) += slot.g.segment<3>(3 * a);
+    if (hessian) m.scatter<9>(&m.membrane_slots[81 * e], slot.h);
+  };
+  m.membrane_pipeline.run(helper, mesh.num_triangles(), membrane_compute, membrane_consume);
+  auto hinge_compute = [&](int k, int s) {
     const Hinge& h = m.hinges[k];
-    if (m.bending[k].stiffness == 0.0) continue;
-    en.bending += bending_energy(m.bending[k], x.col(h.e0), x.col(h.e1), x.col(h.a), x.col(h.b), g ? &g12 : nullptr,
-                                 hessian ? &h12 : nullptr);
+    auto& slot = m.hinge_ring[s];
+    slot.skip = m.bending[k].stiffness == 0.0;
+    if (slot.skip) return;
+    slot.energy = bending_energy(m.bending[k], x.col(h.e0), x.col(h.e1), x.col(h.a), x.col(h.b),
+                                 g ? &slot.g : nullptr, hessian ? &slot.h : nullptr);
+  };
+  auto hinge_consume = [&](int k, int s) {
+    const Hinge& h = m.hinges[k];
+    const auto& slot = m.hinge_ring[s];
+    if (slot.skip) return;
+    en.bending += slot.energy;
     if (g) {
-      g->col(h.e0) += g12.segment<3>(0);
-      g->col(h.e1) += g12.segment<3>(3);
-      g->col(h.a) += g12.segment<3>(6);
-      g->col(h.b) += g12.segment<3>(9);
+      g->col(h.e0) += slot.g.segment<3>(0);
+      g->col(h.e1) += slot.g.segment<3>(3);
+      g->col(h.a) += slot.g.segment<3>(6);
+      g->col(h.b) += slot.g.segment<3>(9);
     }
-    if (hessian) m.scatter<12>(&m.hinge_slots[144 * k], h12);
-  }
+    if (hessian) m.scatter<12>(&m.hinge_slots[144 * k], slot.h);
+  };
+  m.hinge_pipeline.run(helper, static_cast<int>(m.hinges.size()), hinge_compute, hinge_consume);
   // belts: E = T Σ ℓ_k (elements.hpp)
   int segment = 0;
   Eigen::Matrix<double, 6, 1> g6;
@@ -540,28 +622,34 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
       if (hessian) m.scatter<6>(&m.belt_slots[36 * segment], h6);
     }
   }
+  // node terms: each node writes only its own gradient column and 3 × 3 block, so the two halves
+  // of the nodes run in parallel; their energies are summed afterwards in node order
   const auto& cp = model.contact;
   const Mollifier moll{m.slip_scale};
-  for (int i = 0; i < m.n; ++i) {
+  auto node_terms = [&](int i) {
     const Vec3 xi = x.col(i);
     Vec3 gi = -m.f_ext.col(i);
-    en.gravity -= m.f_ext.col(i).dot(xi);
+    auto& ne = m.node_energy[i];
+    ne.gravity = m.f_ext.col(i).dot(xi);
+    ne.restraint = ne.inertia = 0.0;
     Eigen::Matrix3d hi = Eigen::Matrix3d::Zero();
     if (model.constraints[i].rule == NodeRule::in_plane) {  // ½ k ((x − x₀)·n)²
       const Vec3& nrm = model.constraints[i].normal;
       const double off = (xi - m.initial.col(i)).dot(nrm);
-      en.restraint += 0.5 * m.seam_stiffness * off * off;
+      ne.restraint = 0.5 * m.seam_stiffness * off * off;
       gi += m.seam_stiffness * off * nrm;
       hi += m.seam_stiffness * nrm * nrm.transpose();
     }
     if (m.inertia_weight > 0 && !m.constrained[i]) {
       const double w = mass[i] * m.inertia_weight;
       const Vec3 d = xi - m.x_hat.col(i);
-      en.inertia += 0.5 * w * d.squaredNorm();
+      ne.inertia = 0.5 * w * d.squaredNorm();
       gi += w * d;
       hi.diagonal().array() += w;
     }
     for (int b = 0; b < m.nb; ++b) {
+      const int p = i * m.nb + b;
+      m.pair_contact_energy[p] = m.pair_friction_energy[p] = 0.0;
       const RigidPose& pose = m.pose_now[b];
       const Vec3 local = pose.apply_inverse(xi);
       // the exact projection only where contact is possible (it was the costliest part of the sweep)
@@ -571,19 +659,18 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
         if (pen > 0) {
           const double k = cp.stiffness_per_area * area[i];
           const Vec3 nw = pose.rotation * pr.normal;
-          en.contact += 0.5 * k * pen * pen;
+          m.pair_contact_energy[p] = 0.5 * k * pen * pen;
           gi -= k * pen * nw;
           hi += k * nw * nw.transpose();
         }
       }
-      const int p = i * m.nb + b;
       if (m.lag_active[p] && cp.friction > 0) {
         const Vec3 nl = m.lag_normal.col(p);
         const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - nl * nl.transpose();
         const Vec3 u = proj * (xi - m.anchor.col(p));
         const double s = u.norm();
         const double mu_l = cp.friction * m.lag_lambda[p];
-        en.friction += mu_l * moll.f0(s);
+        m.pair_friction_energy[p] = mu_l * moll.f0(s);
         gi += mu_l * moll.f1_over_s(s) * u;
         if (hessian) {
           const double a = moll.f1_over_s(s);
@@ -598,6 +685,27 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
     }
     if (g) g->col(i) += gi;
     if (hessian) m.scatter<3>(&m.node_slots[9 * i], hi);
+  };
+  const int half = m.n / 2;
+  auto node_halves = [&](int part) {
+    for (int i = part == 0 ? 0 : half; i < (part == 0 ? half : m.n); ++i) node_terms(i);
+  };
+  if (helper) {
+    helper->fork_join(node_halves);
+  } else {
+    node_halves(0);
+    node_halves(1);
+  }
+  // adding a term that does not apply (0) leaves a sum unchanged, so these are the serial sums
+  for (int i = 0; i < m.n; ++i) {
+    const auto& ne = m.node_energy[i];
+    en.gravity -= ne.gravity;
+    en.restraint += ne.restraint;
+    en.inertia += ne.inertia;
+    for (int b = 0; b < m.nb; ++b) {
+      en.contact += m.pair_contact_energy[i * m.nb + b];
+      en.friction += m.pair_friction_energy[i * m.nb + b];
+    }
   }
   if (g && zero_constrained)
     for (int i = 0; i < m.n; ++i)

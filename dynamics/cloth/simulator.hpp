@@ -130,6 +130,9 @@ struct SolverOptions {
   /// > 0 (m): the predictor moves a free node that touches no body but lies within this distance
   /// of one rigidly with the nearest body (instead of extrapolating its velocity)
   double carry_distance = 0.0;
+  /// 1 or 2: the element kernels, the node terms and the CG products of an evaluation on this
+  /// many threads. The results do not depend on it, to the bit (helper_thread.hpp).
+  int threads = 1;
 };
 
 /// Quasi-static steps with the proximal term on the Newton iterate (ProximalCentre::recentred).
