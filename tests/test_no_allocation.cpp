@@ -335,15 +335,6 @@ TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNo
   expect_third_step_allocates_nothing(model);
 }
 
-TEST(NoAllocationCloth, StepsOnTwoThreadsWithConjugateGradientsAllocateNothing) {
-  // the helper thread's kernels, node terms and CG products (helper_thread.hpp), counted on both threads
-  if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  using namespace predyn::cloth;
-  ClothModel model = sheet_on_a_turning_ball();
-  model.solver.threads = 2;
-  model.solver.krylov_iterations = 10;
-  expect_third_step_allocates_nothing(model);
-}
 
 // ---- hand (issue 5): the per-finger block least squares, every contact model, with a row mask ----
 TEST(NoAllocationHand, FingerBlockLeastSquaresAllocatesNothing) {
@@ -412,17 +403,22 @@ TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNoth
 }
 
 // ---- garments (issue 7): the tension-field membrane (the wrinkle-direction search) on the Krylov
-// path. (sleeve_fine.yaml's supernodal factorization is not covered: CHOLMOD's supernodal numeric
-// factorization allocates its own workspace, 66 blocks per step of this sheet.) ----
+// path, on one thread and on two (the helper's kernels, node terms and CG products, helper_thread.hpp:
+// the count covers both threads). (sleeve_fine.yaml's supernodal factorization is not covered:
+// CHOLMOD's supernodal numeric factorization allocates its own workspace, 66 blocks per step of
+// this sheet.) ----
 TEST(NoAllocationCloth, TensionFieldKrylovStepsAllocateNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   using namespace predyn::cloth;
-  ClothModel model = sheet_on_a_turning_ball();
-  model.material.compression_stiffness = 0.01;
-  model.solver.krylov_iterations = 10;
-  model.gravity = predyn::Vec3(0, 0, -30.0);  // pressed onto the turning ball hard enough to wrinkle
-  const StepReport rep = expect_third_step_allocates_nothing(model);
-  EXPECT_GT(rep.wrinkled_elements, 0);  // the wrinkle-direction search ran
+  for (const int threads : {1, 2}) {
+    ClothModel model = sheet_on_a_turning_ball();
+    model.material.compression_stiffness = 0.01;
+    model.solver.krylov_iterations = 10;
+    model.solver.threads = threads;
+    model.gravity = predyn::Vec3(0, 0, -30.0);  // pressed onto the turning ball hard enough to wrinkle
+    const StepReport rep = expect_third_step_allocates_nothing(model);
+    EXPECT_GT(rep.wrinkled_elements, 0) << threads << " threads";  // the wrinkle-direction search ran
+  }
 }
 
 // ---- garments (issue 7, pants on walking legs): bodies moved by sampled rigid poses (slerp between
