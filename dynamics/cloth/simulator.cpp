@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <limits>
 #include <numeric>
+#include <system_error>
 
 namespace predyn::cloth {
 
@@ -516,7 +517,13 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
   m.node_energy.resize(n);
   m.pair_contact_energy.assign(n * m.nb, 0.0);
   m.pair_friction_energy.assign(n * m.nb, 0.0);
-  if (model_.solver.threads >= 2) m.helper = std::make_unique<HelperThread>();
+  if (model_.solver.threads >= 2) {
+    try {
+      m.helper = std::make_unique<HelperThread>();
+    } catch (const std::system_error&) {
+      // no thread to be had: the calling thread alone gives the same numbers
+    }
+  }
   m.cells.resize(n);
   m.touching.assign(n, 0);
   m.backup_x.assign(model_.solver.max_step_halvings + 2, Mat3X::Zero(3, n));
