@@ -6,12 +6,16 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <cmath>
-#include <numbers>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <numbers>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "dynamics/cloth/elements.hpp"
 #include "dynamics/cloth/ellipsoid.hpp"
@@ -1275,6 +1279,33 @@ TEST(ClothThreads, AnExceptionOnEitherThreadReachesTheCaller) {
   EXPECT_THROW(pipeline.run(&helper, 1000, compute, failing), std::runtime_error);
   EXPECT_EQ(consumed, 300);
   auto counting = [&](int k, int s) { consumed += ring[s] == k; };
+  consumed = 0;
+  pipeline.run(&helper, 1000, compute, counting);
+  EXPECT_EQ(consumed, 1000);
+  // a kernel that throws on the helper: the caller's kernels wait (up to 2 s) until it has, so
+  // that the helper surely takes part; the caller must then stop waiting for the helper's batch
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<bool> thrown{false};
+  auto throwing_on_helper = [&](int k, int s) {
+    if (std::this_thread::get_id() != caller) {
+      thrown = true;
+      throw std::runtime_error("helper kernel");
+    }
+    for (int w = 0; w < 2000 && !thrown; ++w) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ring[s] = k;
+  };
+  std::atomic<bool> returned{false};
+  std::thread watchdog([&] {  // a hang fails here at once, not at ctest's timeout
+    for (int w = 0; w < 20000 && !returned; ++w) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (!returned) {
+      std::fprintf(stderr, "the pipeline hung after its helper threw\n");
+      std::abort();
+    }
+  });
+  EXPECT_THROW(pipeline.run(&helper, 1000, throwing_on_helper, counting), std::runtime_error);
+  returned = true;
+  watchdog.join();
+  EXPECT_TRUE(thrown);
   consumed = 0;
   pipeline.run(&helper, 1000, compute, counting);
   EXPECT_EQ(consumed, 1000);

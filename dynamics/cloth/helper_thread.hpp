@@ -38,8 +38,8 @@ class HelperThread {
   HelperThread& operator=(const HelperThread&) = delete;
 
   /// Runs task(1) on the helper and task(0) on the caller and returns when both have returned.
-  /// An exception from either part is rethrown here, after both parts have ended (the helper's
-  /// first, if both threw).
+  /// An exception from either part is rethrown here, after both parts have ended (the helper's,
+  /// if both threw). One caller at a time, and not from inside a task (not reentrant).
   template <class Task>
   void fork_join(Task& task) {
     fn_ = [](void* c, int part) { (*static_cast<Task*>(c))(part); };
@@ -118,13 +118,10 @@ class OrderedPipeline {
       ready_[b % kRingBatches].store(b, std::memory_order_release);
     };
     auto task = [&](int part) {
-      if (part == 1) {
-        helper_part(compute_batch);
-        return;
-      }
       try {
-        caller_part(compute_batch, consume);
-      } catch (...) {  // let the helper stop waiting for batches that will never be consumed
+        if (part == 1) helper_part(compute_batch);
+        else caller_part(compute_batch, consume);
+      } catch (...) {  // the other thread stops waiting for batches that will never come
         abort_.store(true, std::memory_order_release);
         throw;
       }
@@ -142,6 +139,7 @@ class OrderedPipeline {
         if (abort_.load(std::memory_order_acquire)) return;
         pause(spins);
       }
+      if (abort_.load(std::memory_order_acquire)) return;
       compute_batch(b);
     }
   }
@@ -165,6 +163,7 @@ class OrderedPipeline {
         pending = -1;
         spins = 0;
       } else {
+        if (abort_.load(std::memory_order_acquire)) return;  // the helper threw: fork_join rethrows it
         pause(spins);
       }
     }
@@ -184,8 +183,10 @@ class OrderedPipeline {
 
   int batches_ = 0, count_ = 0;
   std::atomic<bool> abort_{false};
-  std::atomic<int> next_{0}, consumed_{0};
-  std::array<std::atomic<int>, kRingBatches> ready_{};
+  // on cache lines of their own: a thread polling one does not stall the other's writes to the next
+  alignas(64) std::atomic<int> next_{0};
+  alignas(64) std::atomic<int> consumed_{0};
+  alignas(64) std::array<std::atomic<int>, kRingBatches> ready_{};
 };
 
 }  // namespace predyn::cloth
