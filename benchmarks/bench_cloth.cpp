@@ -1,7 +1,9 @@
 // The arm–sleeve study 0 → 57° on a mesh of ≥ 2,000 nodes (problems/cloth/sleeve_fine.yaml), run
-// once per repetition; counters: time per step, Newton iterations per step, and the share of the
-// CHOLMOD numeric factorization and of the assembly in the run time, and the process CPU time (the
-// machine is shared: wall time depends on the other jobs' load).
+// once per repetition, on two threads (the default where the machine has two cores; the goal: 30 s
+// wall) and on one (SolverOptions::threads; same numbers to the bit); counters: time per step,
+// Newton iterations per step, and the share of the CHOLMOD numeric factorization and of the
+// assembly in the run time, and the process CPU time of both threads (the machine is shared: wall
+// time depends on the other jobs' load).
 #include <benchmark/benchmark.h>
 
 #include <ctime>
@@ -13,7 +15,8 @@
 namespace {
 
 void BM_SleeveStudy(benchmark::State& state) {
-  const predyn::ClothScenario sc = predyn::load_cloth_scenario(PREDYN_CLOTH_DIR "/sleeve_fine.yaml");
+  predyn::ClothScenario sc = predyn::load_cloth_scenario(PREDYN_CLOTH_DIR "/sleeve_fine.yaml");
+  sc.model.solver.threads = static_cast<int>(state.range(0));
   predyn::ClothRunResult res;
   double cpu = 0.0;
   for (auto _ : state) {
@@ -34,7 +37,7 @@ void BM_SleeveStudy(benchmark::State& state) {
   state.counters["assembly_share"] = res.assembly_seconds / res.seconds;
   state.counters["peak_torque_Nm"] = res.peak_torque;
 }
-BENCHMARK(BM_SleeveStudy)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(1)->UseRealTime();
+BENCHMARK(BM_SleeveStudy)->ArgName("threads")->Arg(2)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(1)->UseRealTime();
 
 }  // namespace
 
