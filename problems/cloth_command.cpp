@@ -189,12 +189,20 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
     j["final_resisting_torque_Nm"] = res.final_torque;
     j["peak_pinch_torque_Nm"] = res.peak_pinch_torque;  // the part from fabric pinched between two bodies
     j["final_slide_mm"] = res.final_slide * 1e3;
+    j["max_penetration_mm"] = res.max_penetration * 1e3;
+    // detected, not resolved: the paper stops its sleeve at 57° before severe self-contact
+    j["self_contact_steps"] = res.self_contact_steps;
+    if (res.first_self_contact_time >= 0)
+      j["first_self_contact"] = {{"time_s", res.first_self_contact_time}, {"angle_deg", res.first_self_contact_angle_deg}};
+    else
+      j["first_self_contact"] = nullptr;
     j["newton_iterations"] = res.newton_iterations;
     j["drag_fallbacks"] = res.drag_fallbacks;  // steps solved with the proximal term at their start
     j["factorizations"] = res.factorizations;
     j["seconds"] = res.seconds;
     j["factorization_seconds"] = res.factorization_seconds;
     j["assembly_seconds"] = res.assembly_seconds;
+    j["threads"] = model.solver.threads;
     write_file_atomically((fs::path(out_dir) / "summary.json").string(), j.dump(2) + "\n");
   };
   auto record = [&](int step, const char* phase, const cloth::StepReport& rep, double seconds) {
@@ -204,8 +212,15 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
     const double torque = sc.torque_body >= 0 ? sim.resisting_torque(sc.torque_body, torque_point, torque_axis) : 0.0;
     // its part from fabric pinched between two overlapping bodies (ClothSimulator::pinch_torque)
     const double pinch = sc.torque_body >= 0 ? sim.pinch_torque(sc.torque_body, torque_point, torque_axis) : 0.0;
-    if (std::strcmp(phase, "motion") == 0) res.peak_pinch_torque = std::max(res.peak_pinch_torque, pinch);
     const double ang = angle_deg(rep.time);
+    if (std::strcmp(phase, "motion") == 0) {
+      res.peak_pinch_torque = std::max(res.peak_pinch_torque, pinch);
+      res.max_penetration = std::max(res.max_penetration, rep.max_penetration);
+      if (rep.self_contact_pairs > 0 && res.self_contact_steps++ == 0) {
+        res.first_self_contact_time = rep.time;
+        res.first_self_contact_angle_deg = ang;
+      }
+    }
     const double slide = slide_coordinate(rep.time) - slide0;
     res.newton_iterations += rep.newton_iterations;
     res.factorizations += rep.factorizations;

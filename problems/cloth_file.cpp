@@ -369,7 +369,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
     r.allow_keys(s, {"duration", "steps", "settle_steps", "integration", "force_tolerance", "max_newton_iterations",
                      "lag_iterations", "step_halvings", "max_step_length", "factorization", "membrane_hessian",
                      "early_lag_tolerance_factor", "step_expansion", "project_predictor", "krylov_iterations",
-                     "krylov_tolerance", "carry_distance", "proximal_centre", "proximal_scale"},
+                     "krylov_tolerance", "carry_distance", "proximal_centre", "proximal_scale", "self_contact_distance"},
                  "simulation");
     sc.duration = positive(r, r.require(s, "duration", "simulation"), "simulation.duration");
     sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);
@@ -415,6 +415,8 @@ ClothScenario load_cloth_scenario(const std::string& path) {
     if (YamlReader::present(s["max_step_length"])) so.max_step_length = positive(r, s["max_step_length"], "simulation.max_step_length");
     if (YamlReader::present(s["proximal_scale"])) so.proximal_scale = positive(r, s["proximal_scale"], "simulation.proximal_scale");
     if (YamlReader::present(s["carry_distance"])) so.carry_distance = positive(r, s["carry_distance"], "simulation.carry_distance");
+    if (YamlReader::present(s["self_contact_distance"]))
+      so.self_contact_distance = positive(r, s["self_contact_distance"], "simulation.self_contact_distance");
     if (YamlReader::present(s["step_halvings"])) so.max_step_halvings = r.integer(s["step_halvings"], "simulation.step_halvings", 0, 20);
   }
 

@@ -1150,6 +1150,10 @@ TEST(ClothFile, ShippedStudiesLoad) {
   EXPECT_NE(error_of("proximal_scale", "  integration: quasi_static", "  integration: quasi_static\n  proximal_scale: 0").find("proximal_scale"),
             std::string::npos);
   EXPECT_NE(error_of("slip_speed", "  friction: 0.5", "  friction: 0.5\n  slip_speed: -1").find("slip_speed"), std::string::npos);
+  const std::string self_contact =
+      error_of("self_contact", "  integration: quasi_static", "  integration: quasi_static\n  self_contact_distance: -0.01");
+  EXPECT_NE(self_contact.find("simulation.self_contact_distance"), std::string::npos) << self_contact;
+  EXPECT_EQ(self_contact.find("unknown"), std::string::npos) << self_contact;
 }
 
 // A belt read from the file: the plane's ring, ordered around it so that consecutive nodes share a
@@ -1232,6 +1236,47 @@ TEST(ClothCommand, AFailingStepKeepsTheFramesComputedSoFar) {
   std::stringstream s;
   s << summary.rdbuf();
   EXPECT_NE(s.str().find("\"status\": \"failed\""), std::string::npos) << s.str();
+}
+
+// Self-contact is detected (not resolved): two 5 × 5-node sheets, one fixed, the other brought down
+// onto it by prescribed paths to a 2 mm gap. Only the last step has contact: each of the upper
+// sheet's 25 nodes is 2 mm above its counterpart (the threshold here is ¼ of the 25 mm edges, and the
+// next nearest pair is 25 mm apart), and the run's summary names the step where it began.
+TEST(ClothCommand, SelfContactIsDetectedAndTheSummaryNamesWhereItBegan) {
+  ClothMesh lower = make_sheet(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 4, 4);
+  const ClothMesh upper = make_sheet(Vec3(0, 0, 0.05), Vec3::UnitX(), Vec3::UnitY(), 0.1, 0.1, 4, 4);
+  ClothScenario sc;
+  sc.name = "two_sheets";
+  ClothMesh& mesh = sc.model.mesh;
+  const int n = lower.num_nodes();
+  mesh.positions.resize(3, 2 * n);
+  mesh.positions << lower.positions, upper.positions;
+  mesh.triangles = lower.triangles;
+  mesh.corner_uv = lower.corner_uv;
+  for (std::size_t t = 0; t < upper.triangles.size(); ++t) {
+    const auto& tri = upper.triangles[t];
+    mesh.triangles.push_back({tri[0] + n, tri[1] + n, tri[2] + n});
+    mesh.corner_uv.push_back(upper.corner_uv[t]);
+  }
+  sc.model.constraints.assign(2 * n, NodeConstraint{});
+  for (int i = 0; i < 2 * n; ++i) {
+    sc.model.constraints[i].rule = i < n ? NodeRule::fixed : NodeRule::path;
+    if (i >= n) sc.model.constraints[i].velocity = Vec3(0, 0, -0.048);  // to a 2 mm gap at t = 1 s
+  }
+  sc.model.gravity.setZero();
+  sc.duration = 1.0;
+  sc.steps = 4;
+  std::ostringstream sink;
+  const ClothRunResult res = simulate_cloth(sc, "", true, sink);
+  ASSERT_TRUE(res.converged) << res.message;
+  EXPECT_EQ(res.self_contact_steps, 1);
+  EXPECT_DOUBLE_EQ(res.first_self_contact_time, 1.0);
+  ClothSimulator sim(sc.model);
+  const StepReport apart = sim.step_to(0.75), close = sim.step_to(1.0);
+  EXPECT_EQ(apart.self_contact_pairs, 0);
+  EXPECT_GT(apart.self_contact_min_distance, 0.00625);  // (searched only near the threshold: here ∞)
+  EXPECT_EQ(close.self_contact_pairs, n);
+  EXPECT_NEAR(close.self_contact_min_distance, 0.002, 1e-9);
 }
 
 // ---- the second thread (SolverOptions::threads, helper_thread.hpp) ----

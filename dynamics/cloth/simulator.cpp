@@ -1126,22 +1126,27 @@ StepReport ClothSimulator::step_to(double t) {
   report.self_contact_min_distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < m.n; ++i) {
     const Vec3 c = (x_.col(i) / hsc).array().floor();
+    // the 27 neighbouring cells' keys, each once: two cells whose hashes collide would otherwise
+    // count their nodes' pairs twice
+    std::array<std::int64_t, 27> keys;
+    int nk = 0;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::int64_t key = (static_cast<std::int64_t>(c.x() + dx) * 73856093) ^
-                                   (static_cast<std::int64_t>(c.y() + dy) * 19349663) ^
-                                   (static_cast<std::int64_t>(c.z() + dz) * 83492791);
-          auto it = std::lower_bound(m.cells.begin(), m.cells.end(), std::make_pair(key, -1));
-          for (; it != m.cells.end() && it->first == key; ++it) {
-            const int j = it->second;
-            if (j <= i) continue;
-            if ((m.initial.col(i) - m.initial.col(j)).norm() <= 3.0 * hsc) continue;  // neighbours in the fabric
-            const double d = (x_.col(i) - x_.col(j)).norm();
-            report.self_contact_min_distance = std::min(report.self_contact_min_distance, d);
-            if (d < hsc) ++report.self_contact_pairs;
-          }
-        }
+        for (int dz = -1; dz <= 1; ++dz)
+          keys[nk++] = (static_cast<std::int64_t>(c.x() + dx) * 73856093) ^ (static_cast<std::int64_t>(c.y() + dy) * 19349663) ^
+                       (static_cast<std::int64_t>(c.z() + dz) * 83492791);
+    std::sort(keys.begin(), keys.end());
+    for (auto k = keys.begin(); k != keys.end(); k = std::upper_bound(k, keys.end(), *k)) {
+      auto it = std::lower_bound(m.cells.begin(), m.cells.end(), std::make_pair(*k, -1));
+      for (; it != m.cells.end() && it->first == *k; ++it) {
+        const int j = it->second;
+        if (j <= i) continue;
+        if ((m.initial.col(i) - m.initial.col(j)).norm() <= 3.0 * hsc) continue;  // neighbours in the fabric
+        const double d = (x_.col(i) - x_.col(j)).norm();
+        report.self_contact_min_distance = std::min(report.self_contact_min_distance, d);
+        if (d < hsc) ++report.self_contact_pairs;
+      }
+    }
   }
   return report;
 }

@@ -196,7 +196,7 @@ struct StepReport {
   double max_penetration = 0.0;          ///< m (≥ 0)
   int contact_nodes = 0, sliding_nodes = 0;
   int self_contact_pairs = 0;            ///< node pairs closer than the self-contact distance
-  double self_contact_min_distance = 0;  ///< m (among non-neighbouring node pairs)
+  double self_contact_min_distance = 0;  ///< m, among non-neighbouring node pairs within about twice the threshold (∞: none)
   double belt_length = 0.0;              ///< m: total length of the belts (0 without belts)
   int wrinkled_elements = 0;             ///< tension-field triangles whose wrinkles take up > kWrinkleReported of strain
   double assembly_seconds = 0.0, factorization_seconds = 0.0, solve_seconds = 0.0;
