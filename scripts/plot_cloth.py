@@ -4,7 +4,8 @@
 usage: /usr/bin/python3 scripts/plot_cloth.py OUT_DIR RUN_DIR [RUN_DIR ...]
 
 Writes OUT_DIR/torque_vs_angle.png (resisting torque about the elbow against flexion, one curve per
-run), OUT_DIR/slide_vs_angle.png (how far the sleeve's end ring moved along the forearm) and, for
+run; dashed in the same colour, where a run has any, the torque without the part from fabric pinched
+between the two overlapping ellipsoids, docs/cloth.md), OUT_DIR/slide_vs_angle.png (how far the sleeve's end ring moved along the forearm) and, for
 each run, OUT_DIR/<run>_snapshots.png: side views (along the flexion axis) of the garment at the
 frames closest to 37° and 57°, coloured by contact traction, with the ellipsoids' outlines.
 """
@@ -59,7 +60,13 @@ def main():
         name = json.load(open(os.path.join(run, "summary.json")))["name"]
         rows = read_steps(run)
         ang = [float(r["angle_deg"]) for r in rows]
-        ax.plot(ang, [float(r["resisting_torque_Nm"]) for r in rows], label=name)
+        torque = [float(r["resisting_torque_Nm"]) for r in rows]
+        line, = ax.plot(ang, torque, label=name)
+        # the part from fabric pinched where the two ellipsoids overlap (the elbow crease), if any
+        pinch = [float(r.get("pinch_torque_Nm") or 0.0) for r in rows]
+        if any(p != 0.0 for p in pinch):
+            ax.plot(ang, [a - b for a, b in zip(torque, pinch)], ls="--", color=line.get_color(),
+                    label="%s, without fabric pinched between the bodies" % name)
         ax2.plot(ang, [float(r["slide_mm"]) for r in rows], label=name)
         # snapshots at 37 and 57 degrees
         def angle_at(t):
@@ -89,7 +96,7 @@ def main():
         axis.set_xlabel("elbow flexion (deg)")
         axis.set_ylabel(ylabel)
         axis.grid(True, alpha=0.3)
-        axis.legend()
+        axis.legend(fontsize="small")
         figure.tight_layout()
         figure.savefig(os.path.join(out, filename), dpi=120)
 
