@@ -84,6 +84,22 @@ class HelperThread {
   std::thread thread_;  // last: starts after the flags exist
 };
 
+/// Calls per_index(i) for i in [0, count): the first half on the caller, the second on the helper
+/// (both halves on the caller without one). For loops whose iterations write disjoint data.
+template <class PerIndex>
+void for_each_in_halves(HelperThread* helper, int count, PerIndex&& per_index) {
+  const int half = count / 2;
+  auto part = [&](int p) {
+    for (int i = p == 0 ? 0 : half, end = p == 0 ? half : count; i < end; ++i) per_index(i);
+  };
+  if (helper) {
+    helper->fork_join(part);
+  } else {
+    part(0);
+    part(1);
+  }
+}
+
 /// Runs `count` element kernels on the caller and, if there is one, the helper, and hands their
 /// results to `consume` on the caller in element order (k = 0, 1, …).
 ///   compute(k, slot): element k's kernel, writing its results into ring slot `slot` only;

@@ -191,7 +191,6 @@ struct ClothSimulator::Impl {
   };
   struct HingeSlot {
     double energy;
-    bool skip;  // zero stiffness: the element adds nothing
     Vec12 g;
     Mat12 h;
   };
@@ -352,8 +351,8 @@ struct ClothSimulator::Impl {
 
   /// Both triangles of the pattern by rows (ascending columns): entry k of row r reads the upper
   /// triangle's value full_src[k]. Why: a row gather keeps its sum in a register, where the
-  /// symmetric column sweep wrote every product through memory (3× slower); and summing each row
-  /// in ascending column order adds the very terms of that sweep in its order, to the bit.
+  /// symmetric column sweep wrote every product through memory (3× slower); each row adds the
+  /// sweep's terms in the sweep's order (it differs only where the compiler fuses multiply-adds).
   std::vector<int> full_ptr, full_col, full_src;
 
   void build_row_gather() {
@@ -385,21 +384,12 @@ struct ClothSimulator::Impl {
   void multiply(const Eigen::VectorXd& v, double shift, Eigen::VectorXd& y) const {
     const double* a = static_cast<const double*>(matrix->x);
     const int dim = static_cast<int>(v.size());
-    auto rows = [&](int part) {  // the two halves of the rows are independent
-      const int first = part == 0 ? 0 : dim / 2, last = part == 0 ? dim / 2 : dim;
-      for (int r = first; r < last; ++r) {
-        double sum = 0.0;
-        for (int k = full_ptr[r]; k < full_ptr[r + 1]; ++k) sum += a[full_src[k]] * v[full_col[k]];
-        y[r] = sum;
-        if (shift > 0) y[r] += shift * v[r] * free_dof[r];
-      }
-    };
-    if (helper) {
-      helper->fork_join(rows);
-    } else {
-      rows(0);
-      rows(1);
-    }
+    for_each_in_halves(helper.get(), dim, [&](int r) {  // each row writes only its own entry
+      double sum = 0.0;
+      for (int k = full_ptr[r]; k < full_ptr[r + 1]; ++k) sum += a[full_src[k]] * v[full_col[k]];
+      y[r] = sum;
+      if (shift > 0) y[r] += shift * v[r] * free_dof[r];
+    });
   }
   std::vector<double> free_dof;  // 1 for free dofs, 0 for held ones (permuted numbering)
 
@@ -593,16 +583,15 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
   m.membrane_pipeline.run(helper, mesh.num_triangles(), membrane_compute, membrane_consume);
   auto hinge_compute = [&](int k, int s) {
     const Hinge& h = m.hinges[k];
+    if (m.bending[k].stiffness == 0.0) return;  // adds nothing (hinge_consume skips it too)
     auto& slot = m.hinge_ring[s];
-    slot.skip = m.bending[k].stiffness == 0.0;
-    if (slot.skip) return;
     slot.energy = bending_energy(m.bending[k], x.col(h.e0), x.col(h.e1), x.col(h.a), x.col(h.b),
                                  g ? &slot.g : nullptr, hessian ? &slot.h : nullptr);
   };
   auto hinge_consume = [&](int k, int s) {
     const Hinge& h = m.hinges[k];
+    if (m.bending[k].stiffness == 0.0) return;
     const auto& slot = m.hinge_ring[s];
-    if (slot.skip) return;
     en.bending += slot.energy;
     if (g) {
       g->col(h.e0) += slot.g.segment<3>(0);
@@ -693,16 +682,7 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
     if (g) g->col(i) += gi;
     if (hessian) m.scatter<3>(&m.node_slots[9 * i], hi);
   };
-  const int half = m.n / 2;
-  auto node_halves = [&](int part) {
-    for (int i = part == 0 ? 0 : half; i < (part == 0 ? half : m.n); ++i) node_terms(i);
-  };
-  if (helper) {
-    helper->fork_join(node_halves);
-  } else {
-    node_halves(0);
-    node_halves(1);
-  }
+  for_each_in_halves(helper, m.n, node_terms);
   // adding a term that does not apply (0) leaves a sum unchanged, so these are the serial sums
   for (int i = 0; i < m.n; ++i) {
     const auto& ne = m.node_energy[i];
@@ -1116,12 +1096,11 @@ StepReport ClothSimulator::step_to(double t) {
     }
   // ---- self-contact detection: non-neighbouring node pairs closer than the threshold ----
   const double hsc = m.self_contact_distance;
-  for (int i = 0; i < m.n; ++i) {
-    const Vec3 c = (x_.col(i) / hsc).array().floor();
-    const std::int64_t key = (static_cast<std::int64_t>(c.x()) * 73856093) ^ (static_cast<std::int64_t>(c.y()) * 19349663) ^
-                             (static_cast<std::int64_t>(c.z()) * 83492791);
-    m.cells[i] = {key, i};
-  }
+  auto cell_key = [](const Vec3& c) {  // spatial hash of an integer cell
+    return (static_cast<std::int64_t>(c.x()) * 73856093) ^ (static_cast<std::int64_t>(c.y()) * 19349663) ^
+           (static_cast<std::int64_t>(c.z()) * 83492791);
+  };
+  for (int i = 0; i < m.n; ++i) m.cells[i] = {cell_key((x_.col(i) / hsc).array().floor()), i};
   std::sort(m.cells.begin(), m.cells.end());
   report.self_contact_min_distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < m.n; ++i) {
@@ -1133,8 +1112,7 @@ StepReport ClothSimulator::step_to(double t) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz)
-          keys[nk++] = (static_cast<std::int64_t>(c.x() + dx) * 73856093) ^ (static_cast<std::int64_t>(c.y() + dy) * 19349663) ^
-                       (static_cast<std::int64_t>(c.z() + dz) * 83492791);
+          keys[nk++] = cell_key(c + Vec3(dx, dy, dz));
     std::sort(keys.begin(), keys.end());
     for (auto k = keys.begin(); k != keys.end(); k = std::upper_bound(k, keys.end(), *k)) {
       auto it = std::lower_bound(m.cells.begin(), m.cells.end(), std::make_pair(*k, -1));
