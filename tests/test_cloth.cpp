@@ -459,6 +459,50 @@ TEST(ClothBending, BendingEnergyIsContinuousWhereAFoldClosesFlat) {
   }
 }
 
+// A triangle squeezed flat (its apex onto the hinge edge) has no normal and ∇θ ~ 1/height: in
+// the tension-field pants a knee crease collapsed triangles to ~10⁻¹² m and the residual reached
+// 10⁸ N. The hinge fades out with the height ratio q: full energy for q ≥ q₁, none for q ≤ q₀, a
+// bounded gradient in between that still checks against finite differences, and no NaN when the
+// apex lies exactly on the edge.
+TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
+  // rest: two unit right triangles on the edge (0,0,0)–(1,0,0), apexes at height 1 (rest aspect ½)
+  const BendingElement be = make_bending_element(0.74, 1.0, 0.5, 0.5, 0.3);
+  ASSERT_NEAR(be.stiffness, 0.37, 1e-15);
+  const Vec3 e0(0, 0, 0), e1(1, 0, 0), b(0.4, -0.8, 0.5);
+  auto apex = [](double height) { return Vec3(0.3, height * std::cos(0.4), height * std::sin(0.4)); };
+  const double unfaded = bending_energy(BendingElement{be.stiffness, be.rest_angle}, e0, e1, apex(0.5), b, nullptr, nullptr);
+  EXPECT_EQ(bending_energy(be, e0, e1, apex(0.5), b, nullptr, nullptr), unfaded);  // q = 0.5 ≥ q₁: untouched
+  const DifferentiableFunction energy = bending_energy_function(be, "bending energy, fading");
+  double largest_gradient = 0;
+  for (const double height : {0.09, 0.06, 0.03, 0.021}) {  // q = height: inside the fade
+    VecX x(12);
+    x.segment<3>(0) = e0;
+    x.segment<3>(3) = e1;
+    x.segment<3>(6) = apex(height);
+    x.segment<3>(9) = b;
+    const auto r = check_derivatives(energy, x);
+    EXPECT_TRUE(r[0].passed()) << height << "\n" << format_reports(r);
+    Vec12 g;
+    bending_energy(be, e0, e1, apex(height), b, &g, nullptr);
+    largest_gradient = std::max(largest_gradient, g.norm());
+  }
+  // without the fade ∇θ of the squeezed triangle alone is 1/height; with it, bounded by ~k π φ'/q
+  EXPECT_LT(largest_gradient, 200.0 * be.stiffness);
+  Vec12 faded, full;
+  bending_energy(be, e0, e1, apex(0.021), b, &faded, nullptr);
+  bending_energy(BendingElement{be.stiffness, be.rest_angle}, e0, e1, apex(0.021), b, &full, nullptr);
+  EXPECT_LT(faded.norm(), 0.05 * full.norm()) << faded.norm() << " " << full.norm();
+  for (const double height : {0.02, 1e-9, 0.0}) {
+    Vec12 g;
+    Mat12 h;
+    EXPECT_EQ(bending_energy(be, e0, e1, apex(height), b, &g, &h), 0.0);
+    EXPECT_TRUE(g.isZero(0) && h.isZero(0));
+  }
+  // continuous into the fade: just above q₁ and just below it agree
+  EXPECT_NEAR(bending_energy(be, e0, e1, apex(bending_fade_start + 1e-9), b, nullptr, nullptr),
+              bending_energy(be, e0, e1, apex(bending_fade_start - 1e-9), b, nullptr, nullptr), 1e-6);
+}
+
 TEST(ClothBending, CylindricalBendFollowsThePlateLawAndScalesWithThicknessCubed) {
   // A sheet rolled onto a cylinder of radius ρ: W = ½ D A / ρ² (D = E t³ / 12(1 − ν₁₂ν₂₁))
   FabricMaterial mat;
@@ -479,7 +523,7 @@ TEST(ClothBending, CylindricalBendFollowsThePlateLawAndScalesWithThicknessCubed)
       const MembraneElement eb = make_membrane_element(mesh.corner_uv[h.tri_b]);
       const double le2 = (mesh.positions.col(h.e1) - mesh.positions.col(h.e0)).squaredNorm();
       // rest edge length from the pattern (the rolled sheet is isometric to it up to chord error)
-      const BendingElement be = make_bending_element(mat.bending_stiffness(), le2, ea.rest_area + eb.rest_area);
+      const BendingElement be = make_bending_element(mat.bending_stiffness(), le2, ea.rest_area, eb.rest_area);
       w += bending_energy(be, mesh.positions.col(h.e0), mesh.positions.col(h.e1), mesh.positions.col(h.a),
                           mesh.positions.col(h.b), nullptr, nullptr);
     }

@@ -311,17 +311,23 @@ TEST(PantsRun, ShortCoarseRunStaysOutOfTheBodyWithAFiniteKneeTorque) {
 // The 2 mm pants run without the quasi-static drag (proximal term on the iterate, the files'
 // default) through t = 0.35 s. Before the hinge energy was wrapped (elements.hpp) every step from
 // t = 0.25 s stalled there: a trouser fold closing flat met the 2π jump of its atan2 angle, a cliff
-// in the energy, and only the drag of a proximal term at the step's start got past it.
+// in the energy, and only the drag of a proximal term at the step's start got past it. Run with
+// the Saint Venant–Kirchhoff membrane the pants had then (the fold that closes flat is its), and
+// with the file's tension field.
 TEST(PantsRun, ThickPantsRunDragFreeWhereAFoldClosesFlat) {
-  predyn::ClothScenario sc = predyn::load_cloth_scenario(kSource + "/problems/cloth/pants_2mm.yaml");
-  ASSERT_EQ(sc.model.solver.proximal_centre, predyn::cloth::ProximalCentre::recentred);
-  sc.model.solver.max_step_halvings = 2;  // fail fast instead of creeping through 1/256 steps
-  predyn::cloth::ClothSimulator sim(sc.model);
-  for (int k = 0; k < sc.settle_steps; ++k) sim.step_to(0.0);
-  int fallbacks = 0;
-  const double h = sc.duration / sc.steps;
-  for (int k = 1; k <= 7; ++k) fallbacks += sim.step_to(k * h).drag_fallbacks;
-  EXPECT_EQ(fallbacks, 0);
+  for (const bool saint_venant_kirchhoff : {true, false}) {
+    predyn::ClothScenario sc = predyn::load_cloth_scenario(kSource + "/problems/cloth/pants_2mm.yaml");
+    ASSERT_EQ(sc.model.solver.proximal_centre, predyn::cloth::ProximalCentre::recentred);
+    ASSERT_LT(sc.model.material.compression_stiffness, 1.0);  // the file's tension field
+    if (saint_venant_kirchhoff) sc.model.material.compression_stiffness = 1.0;
+    sc.model.solver.max_step_halvings = 2;  // fail fast instead of creeping through 1/256 steps
+    predyn::cloth::ClothSimulator sim(sc.model);
+    for (int k = 0; k < sc.settle_steps; ++k) sim.step_to(0.0);
+    int fallbacks = 0;
+    const double h = sc.duration / sc.steps;
+    for (int k = 1; k <= 7; ++k) fallbacks += sim.step_to(k * h).drag_fallbacks;
+    EXPECT_EQ(fallbacks, 0) << "compression stiffness " << sc.model.material.compression_stiffness;
+  }
 }
 
 }  // namespace

@@ -313,8 +313,52 @@ double dihedral_angle(const Vec3& xe0, const Vec3& xe1, const Vec3& xa, const Ve
   return theta;
 }
 
+namespace {
+
+/// C¹ smoothstep of the height ratio q: 0 at q ≤ q₀, 1 at q ≥ q₁; its derivative in *slope.
+double bending_fade(double q, double* slope) {
+  constexpr double q0 = bending_fade_end, q1 = bending_fade_start;
+  if (q >= q1 || q <= q0) {
+    *slope = 0.0;
+    return q >= q1 ? 1.0 : 0.0;
+  }
+  const double s = (q - q0) / (q1 - q0);
+  *slope = 6.0 * s * (1.0 - s) / (q1 - q0);
+  return s * s * (3.0 - 2.0 * s);
+}
+
+/// ∂q/∂(x_e0, x_e1, x_apex) of q = c |n|/|e|², n = e × w, e = x_e1 − x_e0, w = x_apex − x_e0 (|n|
+/// is twice the triangle's area, for either apex of the hinge).
+Eigen::Matrix<double, 9, 1> height_ratio_gradient(double c, const Vec3& e, const Vec3& w) {
+  const Vec3 n = e.cross(w);
+  const double ln = n.norm(), le2 = e.squaredNorm();
+  const Vec3 nh = n / ln;
+  const Vec3 d_e = w.cross(nh) / le2 - 2.0 * ln / (le2 * le2) * e;  // ∂/∂e (|n| and |e|² parts)
+  const Vec3 d_w = nh.cross(e) / le2;
+  Eigen::Matrix<double, 9, 1> g;
+  g.segment<3>(0) = -c * (d_e + d_w);
+  g.segment<3>(3) = c * d_e;
+  g.segment<3>(6) = c * d_w;
+  return g;
+}
+
+}  // namespace
+
 double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1, const Vec3& xa, const Vec3& xb,
                       Vec12* gradient, Mat12* hessian) {
+  // how flat each triangle has been squeezed (q = 1 at rest); a collapsed one ends the hinge
+  double fa = 1.0, fb = 1.0, sa = 0.0, sb = 0.0;
+  const Vec3 edge = xe1 - xe0;
+  if (e.inverse_rest_aspect_a > 0.0 || e.inverse_rest_aspect_b > 0.0) {
+    const double le2 = edge.squaredNorm();
+    fa = bending_fade(e.inverse_rest_aspect_a > 0.0 ? e.inverse_rest_aspect_a * edge.cross(xa - xe0).norm() / le2 : 1.0, &sa);
+    fb = bending_fade(e.inverse_rest_aspect_b > 0.0 ? e.inverse_rest_aspect_b * edge.cross(xb - xe0).norm() / le2 : 1.0, &sb);
+    if (fa * fb == 0.0) {  // also where a normal is undefined: nothing to bend
+      if (gradient) gradient->setZero();
+      if (hessian) hessian->setZero();
+      return 0.0;
+    }
+  }
   Vec12 dtheta;
   const double theta = dihedral_angle(xe0, xe1, xa, xb, (gradient || hessian) ? &dtheta : nullptr);
   // θ comes from atan2 and jumps by 2π where a fold closes flat (θ = ±π). Measured from θ₀ ≠ 0
@@ -323,9 +367,23 @@ double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1,
   // quasi-static drag to run). Wrapped into (−π, π], d is continuous everywhere: the energy is
   // largest, kπ², where the fold is opposite its rest shape, and has a ridge there, not a cliff.
   const double d = std::remainder(theta - e.rest_angle, 2.0 * std::numbers::pi);
-  if (gradient) *gradient = 2.0 * e.stiffness * d * dtheta;
-  if (hessian) *hessian = 2.0 * e.stiffness * dtheta * dtheta.transpose();
-  return e.stiffness * d * d;
+  const double fade = fa * fb;
+  if (gradient) {
+    *gradient = 2.0 * e.stiffness * d * fade * dtheta;
+    const double w = e.stiffness * d * d;
+    if (sa != 0.0) {  // triangle a: (e0, e1, a)
+      const auto ga = height_ratio_gradient(e.inverse_rest_aspect_a, edge, xa - xe0);
+      gradient->segment<6>(0) += w * sa * fb * ga.head<6>();
+      gradient->segment<3>(6) += w * sa * fb * ga.tail<3>();
+    }
+    if (sb != 0.0) {  // triangle b: (e0, e1, b), the same edge vector
+      const auto gb = height_ratio_gradient(e.inverse_rest_aspect_b, edge, xb - xe0);
+      gradient->segment<6>(0) += w * fa * sb * gb.head<6>();
+      gradient->segment<3>(9) += w * fa * sb * gb.tail<3>();
+    }
+  }
+  if (hessian) *hessian = 2.0 * e.stiffness * fade * dtheta * dtheta.transpose();
+  return e.stiffness * d * d * fade;
 }
 
 }  // namespace predyn::cloth

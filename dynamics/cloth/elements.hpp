@@ -19,6 +19,12 @@
 ///   curvature κ stores the plate energy ½ D κ² × area (ratio 0.975 at 40 cells, → 1 under
 ///   refinement, the same along warp and weft; hinge energies are mesh dependent in general).
 ///   Newton uses the Gauss–Newton Hessian 2k ∇θ ∇θᵀ (PSD).
+///   A triangle squeezed flat has no normal, and ∇θ grows as 1/h (h its height over the hinge
+///   edge): with the tension-field membrane's small compressive stiffness the pants' triangles
+///   caught in a flexed knee collapsed to h ~ 10⁻¹² m and the residual reached 10⁸ N. So the
+///   energy fades out with each triangle's height ratio q = (h/|e|)/(h̄/|ē|) (current over rest):
+///   W = k d² φ(q_a) φ(q_b), φ a C¹ smoothstep from 0 at q ≤ q₀ to 1 at q ≥ q₁ (bending_fade_*), so
+///   |∇W| stays bounded and W continuous where a triangle inverts. Unchanged for q ≥ q₁.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -110,25 +116,36 @@ double membrane_energy(const MembraneElement& e, const Eigen::Matrix3d& q, doubl
 double belt_segment_energy(double tension, const Vec3& xa, const Vec3& xb, Eigen::Matrix<double, 6, 1>* gradient,
                            Eigen::Matrix<double, 6, 6>* hessian);
 
+/// Height ratios q = (h/|e|)/(h̄/|ē|) between which a hinge fades out (elements.hpp's header): a
+/// triangle flattened below a tenth of its rest height has lost its bending direction.
+inline constexpr double bending_fade_start = 0.1;  ///< q₁: full bending energy at and above
+inline constexpr double bending_fade_end = 0.02;   ///< q₀: none at and below
+
 /// Precomputed rest data of one hinge.
 struct BendingElement {
   double stiffness = 0.0;   ///< k = (D/2)|ē|²/(Ā₁+Ā₂) (J)
   double rest_angle = 0.0;  ///< θ₀ (0: flat fabric)
+  /// |ē|²/(2Ā) of triangles a and b, i.e. |ē|/h̄: q = |n|/|e|² × this (n = the edge × the apex
+  /// offset, |n| = 2A). 0 turns the fade off (the hinge then never fades).
+  double inverse_rest_aspect_a = 0.0, inverse_rest_aspect_b = 0.0;
 };
 
-/// k = (D/2)|ē|²/(Ā₁+Ā₂) from the plate stiffness D, the rest edge length² and the two rest areas.
-inline BendingElement make_bending_element(double plate_stiffness, double rest_edge_length2, double rest_area_sum,
-                                           double rest_angle = 0.0) {
-  return {0.5 * plate_stiffness * rest_edge_length2 / rest_area_sum, rest_angle};
+/// k = (D/2)|ē|²/(Ā₁+Ā₂) from the plate stiffness D, the rest edge length² and the two rest
+/// areas; with both areas the hinge fades where a triangle collapses (see bending_energy).
+inline BendingElement make_bending_element(double plate_stiffness, double rest_edge_length2, double rest_area_a,
+                                           double rest_area_b, double rest_angle = 0.0) {
+  return {0.5 * plate_stiffness * rest_edge_length2 / (rest_area_a + rest_area_b), rest_angle,
+          rest_edge_length2 / (2.0 * rest_area_a), rest_edge_length2 / (2.0 * rest_area_b)};
 }
 
 /// Signed dihedral angle at the hinge (e0, e1, a, b) of mesh.hpp's Hinge, and optionally its
 /// gradient with respect to (x_e0, x_e1, x_a, x_b).
 double dihedral_angle(const Vec3& xe0, const Vec3& xe1, const Vec3& xa, const Vec3& xb, Vec12* gradient);
 
-/// Bending energy k d² (J) with d = θ − θ₀ wrapped into (−π, π], so that it is continuous where
-/// the atan2 of dihedral_angle jumps by 2π (a fold closing flat); optional gradient (12, order e0,
-/// e1, a, b) and Gauss–Newton Hessian.
+/// Bending energy k d² φ(q_a) φ(q_b) (J) with d = θ − θ₀ wrapped into (−π, π], so that it is
+/// continuous where the atan2 of dihedral_angle jumps by 2π (a fold closing flat), and faded out
+/// where a triangle collapses (the header); optional gradient (12, order e0, e1, a, b) and
+/// Gauss–Newton Hessian 2k φ_a φ_b ∇θ∇θᵀ.
 double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1, const Vec3& xa, const Vec3& xb,
                       Vec12* gradient, Mat12* hessian);
 

@@ -460,13 +460,12 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
       if (mesh.triangles[h.tri_a][k] == h.e1) ke1 = k;
     }
     const double le2 = (uv.col(ke1) - uv.col(ke0)).squaredNorm();
-    const double areas = m.membrane[h.tri_a].rest_area + m.membrane[h.tri_b].rest_area;
     // rest angle from the garment's initial (sewn) shape: a tube is unstressed as a tube
     const double rest = model_.material.bending_rest_from_initial_shape
                             ? dihedral_angle(mesh.positions.col(h.e0), mesh.positions.col(h.e1), mesh.positions.col(h.a),
                                              mesh.positions.col(h.b), nullptr)
                             : 0.0;
-    m.bending.push_back(make_bending_element(d_plate, le2, areas, rest));
+    m.bending.push_back(make_bending_element(d_plate, le2, m.membrane[h.tri_a].rest_area, m.membrane[h.tri_b].rest_area, rest));
   }
   area_ = nodal_areas(mesh);
   mass_ = area_ * model_.material.areal_density();

@@ -37,6 +37,10 @@ material:
   poisson: 0.3
   thickness: 2.0e-3     # m (paper: 2 mm pants)
   density: 436          # kg/m^3
+  # tension-field membrane (docs/cloth.md), as the sleeves: the fabric wrinkles instead of carrying
+  # compression. 10 % of the compressive stiffness kept: with 1 % (the sleeves') or 5 % the 2 mm
+  # pants stalled in the knee crease at the obstacle step (docs/cloth.md, "Tension field")
+  compression_stiffness: 0.1
 wearer:
   model: ../../dynamics/models/lower_body_18dof.yaml
   motion: ../data/obstacle_walk_18dof.csv
