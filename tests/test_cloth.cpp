@@ -474,7 +474,7 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
   EXPECT_EQ(bending_energy(be, e0, e1, apex(0.5), b, nullptr, nullptr), unfaded);  // q = 0.5 ≥ q₁: untouched
   const DifferentiableFunction energy = bending_energy_function(be, "bending energy, fading");
   double largest_gradient = 0;
-  for (const double height : {0.09, 0.06, 0.03, 0.021}) {  // q = height: inside the fade
+  for (const double height : {0.018, 0.0125, 0.009, 0.007}) {  // q = height: inside the fade
     VecX x(12);
     x.segment<3>(0) = e0;
     x.segment<3>(3) = e1;
@@ -486,13 +486,14 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
     bending_energy(be, e0, e1, apex(height), b, &g, nullptr);
     largest_gradient = std::max(largest_gradient, g.norm());
   }
-  // without the fade ∇θ of the squeezed triangle alone is 1/height; with it, bounded by ~k π φ'/q
-  EXPECT_LT(largest_gradient, 200.0 * be.stiffness);
+  // without the fade ∇θ of the squeezed triangle alone is 1/height; with it, bounded by ~k/q₀
+  std::cout << "largest gradient in the fade " << largest_gradient / be.stiffness << " k\n";
+  EXPECT_LT(largest_gradient, 300.0 * be.stiffness);
   Vec12 faded, full;
-  bending_energy(be, e0, e1, apex(0.021), b, &faded, nullptr);
-  bending_energy(BendingElement{be.stiffness, be.rest_angle}, e0, e1, apex(0.021), b, &full, nullptr);
+  bending_energy(be, e0, e1, apex(0.0055), b, &faded, nullptr);
+  bending_energy(BendingElement{be.stiffness, be.rest_angle}, e0, e1, apex(0.0055), b, &full, nullptr);
   EXPECT_LT(faded.norm(), 0.05 * full.norm()) << faded.norm() << " " << full.norm();
-  for (const double height : {0.02, 1e-9, 0.0}) {
+  for (const double height : {bending_fade_end, 1e-9, 0.0}) {
     Vec12 g;
     Mat12 h;
     EXPECT_EQ(bending_energy(be, e0, e1, apex(height), b, &g, &h), 0.0);

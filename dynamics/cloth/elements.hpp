@@ -117,9 +117,11 @@ double belt_segment_energy(double tension, const Vec3& xa, const Vec3& xb, Eigen
                            Eigen::Matrix<double, 6, 6>* hessian);
 
 /// Height ratios q = (h/|e|)/(h̄/|ē|) between which a hinge fades out (elements.hpp's header): a
-/// triangle flattened below a tenth of its rest height has lost its bending direction.
-inline constexpr double bending_fade_start = 0.1;  ///< q₁: full bending energy at and above
-inline constexpr double bending_fade_end = 0.02;   ///< q₀: none at and below
+/// triangle flattened below 2 % of its rest height has all but lost its bending direction. Set
+/// low so that only collapsing triangles fade: from 10 % on (tried) the 2,160-node sleeve's last
+/// step no longer converged.
+inline constexpr double bending_fade_start = 0.02;  ///< q₁: full bending energy at and above
+inline constexpr double bending_fade_end = 0.005;   ///< q₀: none at and below
 
 /// Precomputed rest data of one hinge.
 struct BendingElement {
