@@ -499,6 +499,11 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
     EXPECT_EQ(bending_energy(be, e0, e1, apex(height), b, &g, &h), 0.0);
     EXPECT_TRUE(g.isZero(0) && h.isZero(0));
   }
+  {  // a hinge edge shrunk to a point: no energy either, and no NaN
+    Vec12 g;
+    EXPECT_EQ(bending_energy(be, e0, e0, apex(0.5), b, &g, nullptr), 0.0);
+    EXPECT_TRUE(g.isZero(0));
+  }
   // continuous into the fade: just above q₁ and just below it agree
   EXPECT_NEAR(bending_energy(be, e0, e1, apex(bending_fade_start + 1e-9), b, nullptr, nullptr),
               bending_energy(be, e0, e1, apex(bending_fade_start - 1e-9), b, nullptr, nullptr), 1e-6);

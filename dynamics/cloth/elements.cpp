@@ -351,8 +351,12 @@ double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1,
   const Vec3 edge = xe1 - xe0;
   if (e.inverse_rest_aspect_a > 0.0 || e.inverse_rest_aspect_b > 0.0) {
     const double le2 = edge.squaredNorm();
-    fa = bending_fade(e.inverse_rest_aspect_a > 0.0 ? e.inverse_rest_aspect_a * edge.cross(xa - xe0).norm() / le2 : 1.0, &sa);
-    fb = bending_fade(e.inverse_rest_aspect_b > 0.0 ? e.inverse_rest_aspect_b * edge.cross(xb - xe0).norm() / le2 : 1.0, &sb);
+    if (le2 > 0.0) {
+      fa = bending_fade(e.inverse_rest_aspect_a > 0.0 ? e.inverse_rest_aspect_a * edge.cross(xa - xe0).norm() / le2 : 1.0, &sa);
+      fb = bending_fade(e.inverse_rest_aspect_b > 0.0 ? e.inverse_rest_aspect_b * edge.cross(xb - xe0).norm() / le2 : 1.0, &sb);
+    } else {
+      fa = fb = 0.0;  // the hinge edge itself collapsed
+    }
     if (fa * fb == 0.0) {  // also where a normal is undefined: nothing to bend
       if (gradient) gradient->setZero();
       if (hessian) hessian->setZero();
