@@ -6,7 +6,10 @@ Usage: /usr/bin/python3 scripts/plot_pants.py OUT.png RUN_DIR [RUN_DIR ...]
 Reads RUN_DIR/steps.csv (columns time, angle_deg = right knee flexion, resisting_torque_Nm and, if
 present, pinch_torque_Nm) and RUN_DIR/summary.json (name, status); a run that stopped early is drawn
 up to where it stopped. Where the run has the pinch column, the torque without the part from fabric
-pinched between two overlapping bodies is drawn dashed in the same colour (docs/cloth.md).
+pinched between two overlapping bodies is drawn dashed in the same colour (docs/cloth.md). The
+obstacle step's peak (tens of N·m, mostly that pinch) dwarfs the normal strides' torque (tenths of
+N·m), so a second panel repeats the curves on the range they take where the knee is flexed less
+than 65°.
 """
 import csv
 import json
@@ -44,8 +47,9 @@ def main():
     if len(sys.argv) < 3:
         raise SystemExit(__doc__)
     out, dirs = sys.argv[1], sys.argv[2:]
-    fig, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [2, 1]})
+    fig, (ax, axz, ax2) = plt.subplots(3, 1, sharex=True, figsize=(8, 8), gridspec_kw={"height_ratios": [2, 2, 1]})
     knee = None
+    normal = []  # torques (with and without the pinch) where the knee is flexed < 65°
     for d in dirs:
         if not os.path.exists(os.path.join(d, "steps.csv")):
             print(f"plot_pants: no steps.csv in {d}, skipped")
@@ -53,21 +57,34 @@ def main():
         name, status, t, angle, torque, pinch = read_run(d)
         label = name if status == "done" else f"{name} ({status})"
         line, = ax.plot(t, torque, marker=".", label=label)
+        axz.plot(t, torque, marker=".", color=line.get_color())
+        normal += [v for v, a in zip(torque, angle) if a < 65.0]
         if pinch is not None and any(p != 0.0 for p in pinch):
-            ax.plot(t, [a - b for a, b in zip(torque, pinch)], ls="--", color=line.get_color(),
+            without = [a - b for a, b in zip(torque, pinch)]
+            ax.plot(t, without, ls="--", color=line.get_color(),
                     label=f"{name}, without fabric pinched between the bodies")
+            axz.plot(t, without, ls="--", color=line.get_color())
+            normal += [v for v, a in zip(without, angle) if a < 65.0]
         knee = (t, angle)
     ax.axhline(0, color="0.6", lw=0.8)
     ax.set_ylabel("resistance torque, right knee (N·m)")
     ax.set_title("Pants on walking legs: 4 strides, the 3rd over a 0.5 m obstacle")
     ax.legend()
+    axz.axhline(0, color="0.6", lw=0.8)
+    if normal:
+        lo, hi = min(normal), max(normal)
+        pad = 0.15 * max(hi - lo, 1e-3)
+        axz.set_ylim(lo - pad, hi + pad)
+    axz.set_ylabel("same, knee < 65° range (N·m)")
     if knee:
         ax2.plot(knee[0], knee[1], color="k")
     ax2.set_ylabel("right knee flexion (deg)")
     ax2.set_xlabel("time (s)")
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    fig.savefig(out, dpi=120)
+    tmp = out + ".tmp"
+    fig.savefig(tmp, format="png", dpi=120)
+    os.replace(tmp, out)  # never leave a half-written figure
     print(f"plot_pants: wrote {out}")
 
 
