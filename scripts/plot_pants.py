@@ -13,6 +13,7 @@ than 65°.
 """
 import csv
 import json
+import math
 import os
 import sys
 
@@ -58,13 +59,13 @@ def main():
         label = name if status == "done" else f"{name} ({status})"
         line, = ax.plot(t, torque, marker=".", label=label)
         axz.plot(t, torque, marker=".", color=line.get_color())
-        normal += [v for v, a in zip(torque, angle) if a < 65.0]
+        normal += [v for v, a in zip(torque, angle) if a < 65.0 and math.isfinite(v)]
         if pinch is not None and any(p != 0.0 for p in pinch):
             without = [a - b for a, b in zip(torque, pinch)]
             ax.plot(t, without, ls="--", color=line.get_color(),
                     label=f"{name}, without fabric pinched between the bodies")
             axz.plot(t, without, ls="--", color=line.get_color())
-            normal += [v for v, a in zip(without, angle) if a < 65.0]
+            normal += [v for v, a in zip(without, angle) if a < 65.0 and math.isfinite(v)]
         knee = (t, angle)
     ax.axhline(0, color="0.6", lw=0.8)
     ax.set_ylabel("resistance torque, right knee (N·m)")
@@ -82,8 +83,8 @@ def main():
     ax2.set_xlabel("time (s)")
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    tmp = out + ".tmp"
-    fig.savefig(tmp, format="png", dpi=120)
+    tmp = out + ".tmp" + os.path.splitext(out)[1]  # keeps OUT's extension, which picks the format
+    fig.savefig(tmp, dpi=120)
     os.replace(tmp, out)  # never leave a half-written figure
     print(f"plot_pants: wrote {out}")
 

@@ -465,7 +465,7 @@ TEST(ClothBending, BendingEnergyIsContinuousWhereAFoldClosesFlat) {
 // bounded gradient in between that still checks against finite differences, and no NaN when the
 // apex lies exactly on the edge.
 TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
-  // rest: two unit right triangles on the edge (0,0,0)–(1,0,0), apexes at height 1 (rest aspect ½)
+  // rest: two triangles of area ½ on the unit edge (0,0,0)–(1,0,0), apexes at height 1, so q = height
   const BendingElement be = make_bending_element(0.74, 1.0, 0.5, 0.5, 0.3);
   ASSERT_NEAR(be.stiffness, 0.37, 1e-15);
   const Vec3 e0(0, 0, 0), e1(1, 0, 0), b(0.4, -0.8, 0.5);
@@ -486,7 +486,8 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
     bending_energy(be, e0, e1, apex(height), b, &g, nullptr);
     largest_gradient = std::max(largest_gradient, g.norm());
   }
-  // without the fade ∇θ of the squeezed triangle alone is 1/height; with it, bounded by ~k/q₀
+  // without the fade ∇θ of the squeezed triangle alone is 1/height (453 k at 0.007); with it the
+  // gradient stays bounded (≲ 2k|d|/q₁ plus the fade's own term)
   std::cout << "largest gradient in the fade " << largest_gradient / be.stiffness << " k\n";
   EXPECT_LT(largest_gradient, 300.0 * be.stiffness);
   Vec12 faded, full;
@@ -499,10 +500,25 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
     EXPECT_EQ(bending_energy(be, e0, e1, apex(height), b, &g, &h), 0.0);
     EXPECT_TRUE(g.isZero(0) && h.isZero(0));
   }
-  {  // a hinge edge shrunk to a point: no energy either, and no NaN
+  {  // a hinge edge shrunk to a point: no energy either, and no NaN, fade or not
     Vec12 g;
     EXPECT_EQ(bending_energy(be, e0, e0, apex(0.5), b, &g, nullptr), 0.0);
     EXPECT_TRUE(g.isZero(0));
+    EXPECT_EQ(bending_energy(BendingElement{be.stiffness, be.rest_angle}, e0, e0, apex(0.5), b, &g, nullptr), 0.0);
+    EXPECT_TRUE(g.isZero(0));
+  }
+  // triangle b fading (its blocks are e0, e1 and b), and both at once; unequal rest areas
+  const BendingElement uneven = make_bending_element(0.74, 1.0, 0.4, 0.7, 0.3);
+  auto apex_b = [](double height) { return Vec3(0.6, -height * std::cos(0.7), height * std::sin(0.7)); };
+  for (const auto& [qa, qb] : {std::pair{0.5, 0.01}, std::pair{0.012, 0.015}}) {
+    VecX x(12);
+    x.segment<3>(0) = e0;
+    x.segment<3>(3) = e1;
+    x.segment<3>(6) = apex(qa / uneven.inverse_rest_aspect_a);  // height = q |ē|/c
+    x.segment<3>(9) = apex_b(qb / uneven.inverse_rest_aspect_b);
+    const auto r = check_derivatives(bending_energy_function(uneven, "bending energy, b fading"), x);
+    EXPECT_TRUE(r[0].passed()) << qa << " " << qb << "\n" << format_reports(r);
+    EXPECT_GT(bending_energy(uneven, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9), nullptr, nullptr), 0.0);
   }
   // continuous into the fade: just above q₁ and just below it agree
   EXPECT_NEAR(bending_energy(be, e0, e1, apex(bending_fade_start + 1e-9), b, nullptr, nullptr),

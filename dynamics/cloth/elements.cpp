@@ -349,19 +349,17 @@ double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1,
   // how flat each triangle has been squeezed (q = 1 at rest); a collapsed one ends the hinge
   double fa = 1.0, fb = 1.0, sa = 0.0, sb = 0.0;
   const Vec3 edge = xe1 - xe0;
-  if (e.inverse_rest_aspect_a > 0.0 || e.inverse_rest_aspect_b > 0.0) {
-    const double le2 = edge.squaredNorm();
-    if (le2 > 0.0) {
-      fa = bending_fade(e.inverse_rest_aspect_a > 0.0 ? e.inverse_rest_aspect_a * edge.cross(xa - xe0).norm() / le2 : 1.0, &sa);
-      fb = bending_fade(e.inverse_rest_aspect_b > 0.0 ? e.inverse_rest_aspect_b * edge.cross(xb - xe0).norm() / le2 : 1.0, &sb);
-    } else {
-      fa = fb = 0.0;  // the hinge edge itself collapsed
-    }
-    if (fa * fb == 0.0) {  // also where a normal is undefined: nothing to bend
-      if (gradient) gradient->setZero();
-      if (hessian) hessian->setZero();
-      return 0.0;
-    }
+  const double le2 = edge.squaredNorm();
+  if (!(le2 > 0.0)) {
+    fa = fb = 0.0;  // the hinge edge itself collapsed: no direction to bend about
+  } else {
+    if (e.inverse_rest_aspect_a > 0.0) fa = bending_fade(e.inverse_rest_aspect_a * edge.cross(xa - xe0).norm() / le2, &sa);
+    if (e.inverse_rest_aspect_b > 0.0) fb = bending_fade(e.inverse_rest_aspect_b * edge.cross(xb - xe0).norm() / le2, &sb);
+  }
+  if (fa * fb == 0.0) {  // also where a normal is undefined: nothing to bend
+    if (gradient) gradient->setZero();
+    if (hessian) hessian->setZero();
+    return 0.0;
   }
   Vec12 dtheta;
   const double theta = dihedral_angle(xe0, xe1, xa, xb, (gradient || hessian) ? &dtheta : nullptr);

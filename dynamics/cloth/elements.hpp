@@ -116,7 +116,7 @@ double membrane_energy(const MembraneElement& e, const Eigen::Matrix3d& q, doubl
 double belt_segment_energy(double tension, const Vec3& xa, const Vec3& xb, Eigen::Matrix<double, 6, 1>* gradient,
                            Eigen::Matrix<double, 6, 6>* hessian);
 
-/// Height ratios q = (h/|e|)/(h̄/|ē|) between which a hinge fades out (elements.hpp's header): a
+/// Height ratios q = (h/|e|)/(h̄/|ē|) between which a hinge fades out (this file's header): a
 /// triangle flattened below 2 % of its rest height has all but lost its bending direction. Set
 /// low so that only collapsing triangles fade: from 10 % on (tried) the 2,160-node sleeve's last
 /// step no longer converged.
@@ -128,7 +128,7 @@ struct BendingElement {
   double stiffness = 0.0;   ///< k = (D/2)|ē|²/(Ā₁+Ā₂) (J)
   double rest_angle = 0.0;  ///< θ₀ (0: flat fabric)
   /// |ē|²/(2Ā) of triangles a and b, i.e. |ē|/h̄: q = |n|/|e|² × this (n = the edge × the apex
-  /// offset, |n| = 2A). 0 turns the fade off (the hinge then never fades).
+  /// offset, |n| = 2A). 0 turns off that triangle's factor (φ = 1).
   double inverse_rest_aspect_a = 0.0, inverse_rest_aspect_b = 0.0;
 };
 
@@ -136,8 +136,10 @@ struct BendingElement {
 /// areas; with both areas the hinge fades where a triangle collapses (see bending_energy).
 inline BendingElement make_bending_element(double plate_stiffness, double rest_edge_length2, double rest_area_a,
                                            double rest_area_b, double rest_angle = 0.0) {
-  return {0.5 * plate_stiffness * rest_edge_length2 / (rest_area_a + rest_area_b), rest_angle,
-          rest_edge_length2 / (2.0 * rest_area_a), rest_edge_length2 / (2.0 * rest_area_b)};
+  // a zero rest area (a pattern the mesh checks reject) gets no factor rather than an infinite one
+  auto inverse_aspect = [&](double area) { return area > 0.0 ? rest_edge_length2 / (2.0 * area) : 0.0; };
+  return {0.5 * plate_stiffness * rest_edge_length2 / (rest_area_a + rest_area_b), rest_angle, inverse_aspect(rest_area_a),
+          inverse_aspect(rest_area_b)};
 }
 
 /// Signed dihedral angle at the hinge (e0, e1, a, b) of mesh.hpp's Hinge, and optionally its
