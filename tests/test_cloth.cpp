@@ -460,7 +460,7 @@ TEST(ClothBending, BendingEnergyIsContinuousWhereAFoldClosesFlat) {
 }
 
 // A triangle squeezed flat (its apex onto the hinge edge) has no normal and ∇θ ~ 1/height: in
-// the tension-field pants a knee crease collapsed triangles to ~10⁻¹² m and the residual reached
+// the tension-field pants a knee crease collapsed triangles (to ~10⁻¹² m by the gradient) and the residual reached
 // 10⁸ N. The hinge fades out with the height ratio q: full energy for q ≥ q₁, none for q ≤ q₀, a
 // bounded gradient in between that still checks against finite differences, and no NaN when the
 // apex lies exactly on the edge.

@@ -21,7 +21,7 @@
 ///   Newton uses the Gauss–Newton Hessian 2k ∇θ ∇θᵀ (PSD).
 ///   A triangle squeezed flat has no normal, and ∇θ grows as 1/h (h its height over the hinge
 ///   edge): with the tension-field membrane's small compressive stiffness the pants' triangles
-///   caught in a flexed knee collapsed to h ~ 10⁻¹² m and the residual reached 10⁸ N. So the
+///   caught in a flexed knee collapsed (h ~ 10⁻¹² m by the gradient) and the residual reached 10⁸ N. So the
 ///   energy fades out with each triangle's height ratio q = (h/|e|)/(h̄/|ē|) (current over rest):
 ///   W = k d² φ(q_a) φ(q_b), φ a C¹ smoothstep from 0 at q ≤ q₀ to 1 at q ≥ q₁ (bending_fade_*), so
 ///   |∇W| stays bounded and W continuous where a triangle inverts. Unchanged for q ≥ q₁.
