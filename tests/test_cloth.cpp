@@ -400,6 +400,16 @@ DifferentiableFunction bending_energy_function(const BendingElement& be, const c
   };
   return energy;
 }
+
+/// The 12 coordinates (e0, e1, a, b) of a hinge, the checker's point.
+VecX hinge_coordinates(const Vec3& e0, const Vec3& e1, const Vec3& a, const Vec3& b) {
+  VecX x(12);
+  x.segment<3>(0) = e0;  // (not a comma initializer: GCC 12 warns of a 4-wide read of a Vec3 there)
+  x.segment<3>(3) = e1;
+  x.segment<3>(6) = a;
+  x.segment<3>(9) = b;
+  return x;
+}
 }  // namespace
 
 TEST(ClothBending, DihedralAngleAndBendingGradientMatchFiniteDifferences) {
@@ -449,12 +459,7 @@ TEST(ClothBending, BendingEnergyIsContinuousWhereAFoldClosesFlat) {
   EXPECT_NEAR(wa, be.stiffness * (std::numbers::pi - 0.7) * (std::numbers::pi - 0.7), 1e-5 * wa);
   const DifferentiableFunction energy = bending_energy_function(be, "bending energy near the cut");
   for (const double phi : {std::numbers::pi - 0.2, std::numbers::pi + 0.2}) {
-    VecX x(12);
-    x.segment<3>(0) = e0;  // (not a comma initializer: GCC 12 warns of a 4-wide read of a Vec3 there)
-    x.segment<3>(3) = e1;
-    x.segment<3>(6) = a;
-    x.segment<3>(9) = apex(phi);
-    const auto r = check_derivatives(energy, x);
+    const auto r = check_derivatives(energy, hinge_coordinates(e0, e1, a, apex(phi)));
     EXPECT_TRUE(r[0].passed()) << phi << "\n" << format_reports(r);
   }
 }
@@ -475,12 +480,7 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
   const DifferentiableFunction energy = bending_energy_function(be, "bending energy, fading");
   double largest_gradient = 0;
   for (const double height : {0.018, 0.0125, 0.009, 0.007}) {  // q = height: inside the fade
-    VecX x(12);
-    x.segment<3>(0) = e0;
-    x.segment<3>(3) = e1;
-    x.segment<3>(6) = apex(height);
-    x.segment<3>(9) = b;
-    const auto r = check_derivatives(energy, x);
+    const auto r = check_derivatives(energy, hinge_coordinates(e0, e1, apex(height), b));
     EXPECT_TRUE(r[0].passed()) << height << "\n" << format_reports(r);
     Vec12 g;
     bending_energy(be, e0, e1, apex(height), b, &g, nullptr);
@@ -511,14 +511,10 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
   const BendingElement uneven = make_bending_element(0.74, 1.0, 0.4, 0.7, 0.3);
   auto apex_b = [](double height) { return Vec3(0.6, -height * std::cos(0.7), height * std::sin(0.7)); };
   for (const auto& [qa, qb] : {std::pair{0.5, 0.01}, std::pair{0.012, 0.015}}) {
-    VecX x(12);
-    x.segment<3>(0) = e0;
-    x.segment<3>(3) = e1;
-    x.segment<3>(6) = apex(qa / uneven.inverse_rest_aspect_a);  // height = q |ē|/c
-    x.segment<3>(9) = apex_b(qb / uneven.inverse_rest_aspect_b);
-    const auto r = check_derivatives(bending_energy_function(uneven, "bending energy, b fading"), x);
+    const Vec3 a = apex(qa / uneven.inverse_rest_aspect_a), bb = apex_b(qb / uneven.inverse_rest_aspect_b);  // height = q |ē|/c
+    const auto r = check_derivatives(bending_energy_function(uneven, "bending energy, b fading"), hinge_coordinates(e0, e1, a, bb));
     EXPECT_TRUE(r[0].passed()) << qa << " " << qb << "\n" << format_reports(r);
-    EXPECT_GT(bending_energy(uneven, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9), nullptr, nullptr), 0.0);
+    EXPECT_GT(bending_energy(uneven, e0, e1, a, bb, nullptr, nullptr), 0.0);
   }
   // continuous into the fade: just above q₁ and just below it agree
   EXPECT_NEAR(bending_energy(be, e0, e1, apex(bending_fade_start + 1e-9), b, nullptr, nullptr),
