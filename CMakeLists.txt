@@ -6,26 +6,29 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(PREDYN_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+option(PREDYN_NATIVE "Optimize for this machine's CPU (-march=native; scripts/ turn it on)" OFF)
 option(PREDYN_BUILD_TESTS "Build the test suite" ON)
 option(PREDYN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+include(GNUInstallDirs)
+# Programs go to bin/ and the data is mirrored under share/predyn, as in an install: the `predyn`
+# binary finds its data the same way in the build tree and under an install prefix.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
+
 add_compile_options(-Wall -Wextra -Wpedantic)
-if(PREDYN_NATIVE)
-  # AVX-512 code paths of Eigen 3.4 trigger false -Warray-bounds/-Wmaybe-uninitialized under g++ 12,
-  # and measured no faster here for 4x4 blocks: native ISA up to AVX2.
-  add_compile_options(-march=native -mno-avx512f)
-endif()
 
 # ---- dependencies: all from Debian's packages (scripts/setup installs them) ----
 include(cmake/PredynDependencies.cmake)
+include(cmake/PredynTargets.cmake)
 include(cmake/PredynPrecompiledHeaders.cmake)
 
-# ---- libraries ----
+# ---- the layers, bottom up ----
 add_subdirectory(dynamics)
 add_subdirectory(ocp)
 add_subdirectory(solvers)
 add_subdirectory(problems)
+
+include(cmake/PredynInstall.cmake)
 
 if(PREDYN_BUILD_TESTS)
   enable_testing()

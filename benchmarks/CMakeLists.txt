@@ -1,29 +1,17 @@
-add_executable(bench_dynamics bench_dynamics.cpp)
-target_link_libraries(bench_dynamics PRIVATE predyn_dynamics benchmark::benchmark)
-target_compile_definitions(bench_dynamics PRIVATE PREDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/dynamics/models")
+# Speed goals live here, never in timed tests. The programs go to bin/ beside `predyn`.
+function(predyn_benchmark name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LIBS")
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${arg_LIBS})
+  target_compile_definitions(${name} PRIVATE PREDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             PREDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/dynamics/models"
+                                             PREDYN_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems")
+  predyn_use_pch(${name})
+endfunction()
 
-add_executable(solver_comparison solver_comparison.cpp)
-target_link_libraries(solver_comparison PRIVATE predyn_problems)
-target_compile_definitions(solver_comparison PRIVATE PREDYN_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems")
-
-add_executable(bench_walking bench_walking.cpp)
-target_link_libraries(bench_walking PRIVATE predyn_problems benchmark::benchmark)
-target_compile_definitions(bench_walking PRIVATE PREDYN_WALKING_DIR="${PROJECT_SOURCE_DIR}/problems/walking")
-
-add_executable(bench_hand bench_hand.cpp)
-target_link_libraries(bench_hand PRIVATE predyn_problems benchmark::benchmark)
-target_compile_definitions(bench_hand PRIVATE PREDYN_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems")
-
-add_executable(bench_muscles bench_muscles.cpp)
-target_link_libraries(bench_muscles PRIVATE predyn_dynamics benchmark::benchmark)
-target_compile_definitions(bench_muscles PRIVATE PREDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/dynamics/models")
-
-# Garments (issue 7): the sleeve study on a ≥ 2,000-node mesh.
-add_executable(bench_cloth bench_cloth.cpp)
-target_link_libraries(bench_cloth PRIVATE predyn_problems benchmark::benchmark)
-target_compile_definitions(bench_cloth PRIVATE PREDYN_CLOTH_DIR="${PROJECT_SOURCE_DIR}/problems/cloth")
-
-get_property(benchmark_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
-foreach(b ${benchmark_targets})
-  predyn_use_pch(${b})
-endforeach()
+predyn_benchmark(bench_dynamics LIBS predyn::dynamics benchmark::benchmark)
+predyn_benchmark(bench_muscles LIBS predyn::muscles benchmark::benchmark)
+predyn_benchmark(bench_walking LIBS predyn::task_walking benchmark::benchmark)
+predyn_benchmark(bench_hand LIBS predyn::tasks benchmark::benchmark)
+predyn_benchmark(bench_cloth LIBS predyn::task_cloth benchmark::benchmark)
+predyn_benchmark(solver_comparison LIBS predyn::tasks)

@@ -10,12 +10,12 @@
 #include <iostream>
 #include <sstream>
 
-#include "problems/cloth_command.hpp"
+#include "problems/cloth/garment_run.hpp"
 
 namespace {
 
 void BM_SleeveStudy(benchmark::State& state) {
-  predyn::ClothScenario sc = predyn::load_cloth_scenario(PREDYN_CLOTH_DIR "/sleeve_fine.yaml");
+  predyn::ClothScenario sc = predyn::load_cloth_scenario(PREDYN_PROBLEMS_DIR "/cloth/sleeve_fine.yaml");
   sc.model.solver.threads = static_cast<int>(state.range(0));
   predyn::ClothRunResult res;
   double cpu = 0.0;

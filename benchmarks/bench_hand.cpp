@@ -1,4 +1,4 @@
-// Hand statics (issue 5): forces → torques and torques → forces for the whole 25-DOF hand, per posture.
+// Hand statics: forces → torques and torques → forces for the whole 25-DOF hand, per posture.
 // Goal: ≤ 5 µs each (kinematics included). Run:
 //   build/release/benchmarks/bench_hand --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -7,11 +7,12 @@
 
 #include <random>
 
-#include "dynamics/hand.hpp"
-#include "problems/hand_grasp.hpp"
-#include "problems/hand_io.hpp"
-#include "problems/problem_file.hpp"
+#include "dynamics/hand/hand.hpp"
+#include "problems/hand/hand_grasp.hpp"
+#include "dynamics/hand/hand_io.hpp"
+#include "problems/common/problem_file.hpp"
 #include "solvers/solver.hpp"
+#include "problems/tasks.hpp"
 
 using namespace predyn;
 using namespace predyn::hand;
@@ -111,7 +112,7 @@ BENCHMARK(BM_TorquesToForcesLeastSquares)->Args({0, 0})->Args({0, 2})->Args({0, 
 
 // The shipped grasp problems, loaded once, solved from their initial guess (Ipopt, exact Hessian).
 void BM_GraspSolve(benchmark::State& state, const char* file) {
-  LoadedProblem lp = load_problem_file(std::string(PREDYN_PROBLEMS_DIR) + "/hand/" + file);
+  LoadedProblem lp = load_problem_file(std::string(PREDYN_PROBLEMS_DIR) + "/hand/" + file, task_terms());
   solvers::SolverOptions o = lp.solver;
   o.quiet = true;
   int iterations = 0;

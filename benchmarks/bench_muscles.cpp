@@ -1,5 +1,5 @@
-// Speed of the 134 muscle action lines of muscles_134.yaml on whole_body_55dof (issue 6: >= 10,000
-// frames per second on one core, the paper's 30+ fps). One "frame" is a full evaluation from q:
+// Speed of the 134 muscle action lines of muscles_134.yaml on whole_body_55dof (goal: >= 10,000
+// frames per second on one core; the paper's 30+ fps). One "frame" is a full evaluation from q:
 // forward kinematics, every obstacle pose, every wrapped path, all lengths, directions of pull and
 // all moment arms. The postures cycle through a precomputed set so that wraps engage and disengage.
 //   bench_muscles --benchmark_repetitions=9 --benchmark_report_aggregates_only=true

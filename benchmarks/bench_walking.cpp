@@ -11,9 +11,9 @@
 #include <string>
 
 #include "dynamics/model_io.hpp"
-#include "problems/walking.hpp"
-#include "problems/walk.hpp"
-#include "problems/walking_file.hpp"
+#include "problems/walking/walking_stage.hpp"
+#include "problems/walking/walk.hpp"
+#include "problems/walking/walking_file.hpp"
 #include "solvers/solver.hpp"
 
 using namespace predyn;
@@ -38,7 +38,7 @@ void solve_normal_stride(benchmark::State& state, const std::string& file_path, 
 }
 
 void BM_NormalStride(benchmark::State& state) {
-  solve_normal_stride(state, PREDYN_WALKING_DIR "/normal.yaml",
+  solve_normal_stride(state, PREDYN_PROBLEMS_DIR "/walking/normal.yaml",
                       state.range(0) == 0 ? WalkingMode::Seed : WalkingMode::Contact,
                       state.range(1) == 0 ? solvers::HessianMode::Exact : solvers::HessianMode::Lbfgs,
                       static_cast<int>(state.range(2)));
@@ -46,15 +46,15 @@ void BM_NormalStride(benchmark::State& state) {
 
 /// The same stage on whole_body_55dof with its upper body held (problems/walking/whole_body/).
 void BM_NormalStrideWholeBody(benchmark::State& state) {
-  solve_normal_stride(state, PREDYN_WALKING_DIR "/whole_body/normal.yaml", WalkingMode::Contact,
+  solve_normal_stride(state, PREDYN_PROBLEMS_DIR "/walking/whole_body/normal.yaml", WalkingMode::Contact,
                       solvers::HessianMode::Exact);
 }
 
-/// The robustness figure on the shipped normal stage (contact mode): five standing guesses
+/// Robustness on the shipped normal stage (contact mode): five standing guesses
 /// perturbed by ±0.05 rad / m on every control point (solve_from_perturbed_guesses, as test_walking
 /// on a coarse transcription). Counters: the objectives' spread (max − min) / min and how many solved.
 void BM_NormalStrideFivePerturbedGuesses(benchmark::State& state) {
-  const WalkingStageFile file = load_walking_stage_file(PREDYN_WALKING_DIR "/normal.yaml");
+  const WalkingStageFile file = load_walking_stage_file(PREDYN_PROBLEMS_DIR "/walking/normal.yaml");
   solvers::SolverOptions options = file.solver;
   options.quiet = true;
   double lo = 0.0, hi = 0.0;

@@ -10,9 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "problems/atomic_file.hpp"
-#include "problems/problem_file.hpp"
+#include "problems/common/atomic_file.hpp"
+#include "problems/common/problem_file.hpp"
 #include "solvers/solver.hpp"
+#include "problems/tasks.hpp"
 
 namespace fs = std::filesystem;
 using namespace predyn;
@@ -86,7 +87,7 @@ int main(int argc, char** argv) {
       std::vector<double> times;
       try {
         for (int r = 0; r < repeats; ++r) {
-          LoadedProblem lp = load_problem_file(file.string());
+          LoadedProblem lp = load_problem_file(file.string(), task_terms());
           solvers::SolverOptions opt = lp.solver;
           opt.solver = c.solver;
           opt.hessian = c.hessian;

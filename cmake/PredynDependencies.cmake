@@ -40,7 +40,9 @@ if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
   set(CHOLMOD_FOUND TRUE)
 endif()
 predyn_require(CHOLMOD_FOUND "SuiteSparse CHOLMOD" libsuitesparse-dev)
+# Exported with predyn's targets (predyn::cholmod): the static cloth library needs it at link time.
 add_library(predyn_cholmod INTERFACE)
+set_target_properties(predyn_cholmod PROPERTIES EXPORT_NAME cholmod)
 target_include_directories(predyn_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(predyn_cholmod INTERFACE ${CHOLMOD_LIBRARY})
 

@@ -13,12 +13,12 @@ set(PREDYN_PCH_HEADERS
 
 if(PREDYN_PRECOMPILED_HEADERS)
   add_library(predyn_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch.cpp)
-  target_link_libraries(predyn_pch PRIVATE Eigen3::Eigen fmt::fmt)
+  target_link_libraries(predyn_pch PRIVATE Eigen3::Eigen fmt::fmt predyn_arch)
   target_precompile_headers(predyn_pch PRIVATE ${PREDYN_PCH_HEADERS})
   if(PREDYN_BUILD_TESTS)
     # the tests' own: the same headers plus GoogleTest
     add_library(predyn_test_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch.cpp)
-    target_link_libraries(predyn_test_pch PRIVATE Eigen3::Eigen fmt::fmt GTest::gtest)
+    target_link_libraries(predyn_test_pch PRIVATE Eigen3::Eigen fmt::fmt GTest::gtest predyn_arch)
     target_precompile_headers(predyn_test_pch PRIVATE ${PREDYN_PCH_HEADERS} <gtest/gtest.h>)
   endif()
 endif()

@@ -1,5 +1,6 @@
-# dynamics/: body models, kinematics and dynamics. Knows nothing of optimization.
-add_library(predyn_dynamics
+# dynamics/: the rigid-body core (models, Eq. 1 torques and their derivatives, points, ZMP, centre
+# of mass, forward dynamics). Knows nothing of optimization.
+predyn_library(predyn_dynamics ALIAS dynamics SOURCES
   model.cpp
   model_reduction.cpp
   model_io.cpp
@@ -7,18 +8,13 @@ add_library(predyn_dynamics
   points.cpp
   whole_body.cpp
   forward_dynamics.cpp
-  hand.cpp
   nonnegative_least_squares.cpp
   contact_force_distribution.cpp
   passive_torque.cpp
-  muscles/wrapping.cpp
-  muscles/action_lines.cpp
-  muscles/muscle_io.cpp
 )
-target_include_directories(predyn_dynamics PUBLIC ${PROJECT_SOURCE_DIR})
-# yaml-cpp is PUBLIC: yaml_reader.hpp, the checked YAML access shared with problems/, exposes YAML::Node.
+# yaml-cpp is PUBLIC: yaml_reader.hpp, the checked YAML access every file reader shares, exposes YAML::Node.
 target_link_libraries(predyn_dynamics PUBLIC Eigen3::Eigen fmt::fmt yaml-cpp)
-predyn_use_pch(predyn_dynamics)
 
-# Garments on ellipsoid bodies (issue 7): library predyn_cloth.
+add_subdirectory(hand)
+add_subdirectory(muscles)
 add_subdirectory(cloth)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of `predyn hand torques|forces|grasp` results (issue 5).
+"""Plots of `predyn hand torques|forces|grasp` results.
 
     /usr/bin/python3 scripts/plot_hand.py RESULT_DIR [--title TEXT]
 

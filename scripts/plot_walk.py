@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 RIGHT, LEFT = "tab:red", "tab:blue"
-HEALTHY_GRF_PEAK = 1.1  # body weights, healthy adults at ~1.2 m/s (walking issue)
+HEALTHY_GRF_PEAK = 1.1  # body weights, healthy adults at ~1.2 m/s (Winter 2009)
 
 
 class Walk:

@@ -1,3 +1,5 @@
+# The test suite mirrors the layers: tests/dynamics, tests/ocp, tests/solvers, tests/problems,
+# tests/cli; each test links only the libraries it tests (plus tests/support).
 include(GoogleTest)
 
 add_library(predyn_test_support STATIC support/newton_euler.cpp)
@@ -5,34 +7,46 @@ target_include_directories(predyn_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${PR
 target_link_libraries(predyn_test_support PUBLIC predyn_dynamics)
 predyn_use_pch(predyn_test_support)
 
-set(PREDYN_MODELS_DIR "${PROJECT_SOURCE_DIR}/dynamics/models")
-
+# predyn_test(name SOURCES file... LIBS target...)
 function(predyn_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE predyn_problems predyn_solvers predyn_test_support GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE PREDYN_MODELS_DIR="${PREDYN_MODELS_DIR}"
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBS")
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} predyn_test_support GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE PREDYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/dynamics/models"
                                              PREDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   predyn_use_pch(${name} TESTS)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-predyn_test(test_dynamics test_dynamics.cpp)
-predyn_test(test_gradients test_gradients.cpp)
-predyn_test(test_model_io test_model_io.cpp)
-predyn_test(test_model_reduction test_model_reduction.cpp)
-predyn_test(test_contact_force_distribution test_contact_force_distribution.cpp)
-predyn_test(test_passive_torque test_passive_torque.cpp)
-predyn_test(test_no_allocation test_no_allocation.cpp)
-predyn_test(test_motion_csv test_motion_csv.cpp)
-predyn_test(test_solvers test_solvers.cpp)
-predyn_test(test_ocp test_ocp.cpp)
-predyn_test(test_terms test_terms.cpp)
-predyn_test(test_problem_files test_problem_files.cpp)
-predyn_test(test_forward_simulation test_forward_simulation.cpp)
-predyn_test(test_walking test_walking.cpp)
-predyn_test(test_forked_job test_forked_job.cpp)
-predyn_test(test_walking_report test_walking_report.cpp)
-predyn_test(test_muscles test_muscles.cpp)
-predyn_test(test_cloth test_cloth.cpp)
-predyn_test(test_cloth_pants test_cloth_pants.cpp)
-predyn_test(test_hand test_hand.cpp)
+# dynamics/
+predyn_test(test_dynamics SOURCES dynamics/test_dynamics.cpp LIBS predyn::problems)
+predyn_test(test_gradients SOURCES dynamics/test_gradients.cpp LIBS predyn::problems)
+predyn_test(test_model_io SOURCES dynamics/test_model_io.cpp LIBS predyn::dynamics)
+predyn_test(test_model_reduction SOURCES dynamics/test_model_reduction.cpp LIBS predyn::problems)
+predyn_test(test_contact_force_distribution SOURCES dynamics/test_contact_force_distribution.cpp LIBS predyn::dynamics)
+predyn_test(test_passive_torque SOURCES dynamics/test_passive_torque.cpp LIBS predyn::problems)
+predyn_test(test_hand SOURCES dynamics/test_hand.cpp LIBS predyn::cli)
+predyn_test(test_muscles SOURCES dynamics/test_muscles.cpp LIBS predyn::cli)
+predyn_test(test_cloth SOURCES dynamics/test_cloth.cpp LIBS predyn::cli)
+# ocp/
+predyn_test(test_ocp SOURCES ocp/test_ocp.cpp LIBS predyn::ocp)
+# solvers/
+predyn_test(test_solvers SOURCES solvers/test_solvers.cpp LIBS predyn::solvers)
+predyn_test(test_forward_simulation SOURCES solvers/test_forward_simulation.cpp LIBS predyn::problems)
+# problems/
+predyn_test(test_terms SOURCES problems/test_terms.cpp LIBS predyn::tasks)
+predyn_test(test_problem_files SOURCES problems/test_problem_files.cpp LIBS predyn::cli)
+predyn_test(test_motion_csv SOURCES problems/test_motion_csv.cpp LIBS predyn::cli)
+predyn_test(test_forked_job SOURCES problems/test_forked_job.cpp LIBS predyn::problems)
+predyn_test(test_walking SOURCES problems/test_walking.cpp LIBS predyn::task_walking)
+predyn_test(test_walking_report SOURCES problems/test_walking_report.cpp LIBS predyn::task_walking)
+predyn_test(test_cloth_pants SOURCES problems/test_cloth_pants.cpp LIBS predyn::task_cloth)
+# every layer: evaluation never allocates
+predyn_test(test_no_allocation SOURCES test_no_allocation.cpp
+            LIBS predyn::tasks predyn::task_walking predyn::muscles predyn::cloth)
+
+# the installed package: a downstream project finds predyn, loads a model and solves a problem file
+add_test(NAME test_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/consumer_test)
+set_tests_properties(test_consumer PROPERTIES TIMEOUT 900)

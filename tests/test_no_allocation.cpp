@@ -9,9 +9,9 @@
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/points.hpp"
 #include "dynamics/whole_body.hpp"
-#include "problems/dynamics_checks.hpp"
-#include "problems/term_samples.hpp"
-#include "problems/walking.hpp"
+#include "problems/common/dynamics_checks.hpp"
+#include "problems/tasks.hpp"
+#include "problems/walking/walking_stage.hpp"
 #include "support/ocp_examples.hpp"
 #include "solvers/forward_simulation.hpp"
 #include "support/shipped_models.hpp"
@@ -149,7 +149,7 @@ TEST_P(NoAllocation, EveryTermType) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   const Model model = load_shipped_or_random(GetParam());
   std::mt19937 rng(8);
-  for (auto& sample : term_samples(model)) {
+  for (auto& sample : task_term_samples(model)) {
     const VecX x = sample.random_input(rng);
     VecX out(sample.term->num_outputs());
     MatX J = MatX::Zero(sample.term->num_outputs(), sample.term->num_inputs());
@@ -241,13 +241,13 @@ TEST(NoAllocationNlp, TheHessianOnTwoThreadsAllocatesNothing) {
   EXPECT_EQ(allocations_of(hessian), 0);
 }
 
-// ---- hand biomechanics (issue 5): statics evaluate without touching the heap ----
-#include "dynamics/hand.hpp"
-#include "problems/hand_io.hpp"
+// ---- hand biomechanics: statics evaluate without touching the heap ----
+#include "dynamics/hand/hand.hpp"
+#include "dynamics/hand/hand_io.hpp"
 
 TEST(NoAllocationHand, ForcesTorquesRecursionLeastSquaresAndNnls) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  const auto hand = predyn::hand::load_hand(predyn::hand::default_hand_file());
+  const auto hand = predyn::hand::load_hand(std::string(PREDYN_MODELS_DIR) + "/hand_25dof_contacts.yaml");
   using namespace predyn::hand;
   HandStatics st(*hand);
   std::vector<RecoveryContact> normal, force;
@@ -275,7 +275,7 @@ TEST(NoAllocationHand, ForcesTorquesRecursionLeastSquaresAndNnls) {
   EXPECT_EQ(allocations_of(all), 0);
 }
 
-// ---- muscle action lines (issue 6) ----
+// ---- muscle action lines ----
 #include "dynamics/muscles/muscle_io.hpp"
 
 TEST(NoAllocationMuscles, AllActionLinesAllocateNothing) {
@@ -298,7 +298,7 @@ TEST(NoAllocationMuscles, AllActionLinesAllocateNothing) {
   EXPECT_GT(engaged, 0);
 }
 
-// ---- garments (issue 7): a whole implicit step with contact, friction and CHOLMOD ----
+// ---- garments: a whole implicit step with contact, friction and CHOLMOD ----
 #include "dynamics/cloth/simulator.hpp"
 
 namespace {
@@ -336,10 +336,10 @@ TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNo
 }
 
 
-// ---- hand (issue 5): the per-finger block least squares, every contact model, with a row mask ----
+// ---- hand: the per-finger block least squares, every contact model, with a row mask ----
 TEST(NoAllocationHand, FingerBlockLeastSquaresAllocatesNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
-  const auto hand = predyn::hand::load_hand(predyn::hand::default_hand_file());
+  const auto hand = predyn::hand::load_hand(std::string(PREDYN_MODELS_DIR) + "/hand_25dof_contacts.yaml");
   using namespace predyn::hand;
   HandStatics st(*hand);
   std::vector<RecoveryContact> normal, force, wrench;
@@ -385,7 +385,7 @@ TEST(NoAllocationContactForces, BalancingGroundForcesAllocateNothing) {
   EXPECT_EQ(allocations_of(solve), 0);
 }
 
-// ---- garments (issue 7): the Krylov path (CG on a stale factor), step expansion, the projected
+// ---- garments: the Krylov path (CG on a stale factor), step expansion, the projected
 // predictor, loose early lag passes, an in-plane seam and a belt ----
 TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
@@ -402,7 +402,7 @@ TEST(NoAllocationCloth, KrylovNewtonStepsWithSeamAndPredictorOptionsAllocateNoth
   expect_third_step_allocates_nothing(model);
 }
 
-// ---- garments (issue 7): the tension-field membrane (the wrinkle-direction search) on the Krylov
+// ---- garments: the tension-field membrane (the wrinkle-direction search) on the Krylov
 // path, on one thread and on two (the helper's kernels, node terms and CG products, helper_thread.hpp:
 // the count covers both threads). (sleeve_fine.yaml's supernodal factorization is not covered:
 // CHOLMOD's supernodal numeric factorization allocates its own workspace, 66 blocks per step of
@@ -421,7 +421,7 @@ TEST(NoAllocationCloth, TensionFieldKrylovStepsAllocateNothing) {
   }
 }
 
-// ---- garments (issue 7, pants on walking legs): bodies moved by sampled rigid poses (slerp between
+// ---- garments (pants on walking legs): bodies moved by sampled rigid poses (slerp between
 // FK samples), an attached belt ring and the carry-with-the-nearest-limb predictor ----
 TEST(NoAllocationCloth, SampledPoseMotionAndCarryPredictorAllocateNothing) {
   if (!PREDYN_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";

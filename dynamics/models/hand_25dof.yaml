@@ -17,14 +17,14 @@
 # MCP abduction, MCP flexion, PIP, DIP). Sign: +q = flexion (toward the palm), palmar abduction for the thumb CMC,
 # radial deviation for the wrist, index and middle abduction (toward the thumb), ulnar abduction for ring and little.
 #
-# SEGMENTS: phalanx lengths (mm) from the open MoBL / MyoHand models as listed in issue 5: proximal / middle /
+# SEGMENTS: phalanx lengths (mm) from the open MoBL / MyoHand models: proximal / middle /
 # distal index 42.6/25.1/18.1, middle 44.7/29.1/19.1, ring 40.4/24.9/18.1, little 36.1/21.0/17.3; thumb proximal
 # 31.1, distal 23.7. Metacarpals: thumb 46, ring 58, little 53 mm, MCP heads of index/middle at 83.0/86.2 mm from the
 # wrist centre (de Leva WJC-MET3 86.2 mm) - ESTIMATES of the order of Garn et al. (1972) adult means. Phalanges are
 # solid cylinders of soft-tissue density 1100 kg/m^3 (radii 6-10 mm, ESTIMATE); the palm takes the rest of de
 # Leva's hand mass (0.61 % of 73 kg = 0.445 kg). Total mass 0.4438 kg.
 #
-# LIMITS: ranges from issue 5's standard-table values (MCP flexion 0-90, PIP 0-110, DIP 0-80, MCP abduction +-15,
+# LIMITS: ranges from standard clinical tables (MCP flexion 0-90, PIP 0-110, DIP 0-80, MCP abduction +-15,
 # wrist flexion/extension +-45 deg; AAOS for the thumb, Neumann for the CMC of ring/little). Torque limits: wrist from
 # Delp et al. (1996); digits are ESTIMATES = maximal fingertip force (~40 N long fingers, ~60 N thumb) times the joint's
 # lever arm, extension half of flexion. They serve as tau_max in the injury-risk ratio tau / tau_max.
@@ -53,7 +53,7 @@ joints:
       torque: [-9.5, 11]
 
   # wrist flexion(+)/extension(-): axis world +y at q = 0; +q bends the hand toward the palm (-z).
-  # ROM: issue 5's functional +-45 deg (AAOS full range is flexion 80 / extension 70 deg); torque Delp et al. 1996 (males):
+  # ROM: functional +-45 deg (AAOS full range is flexion 80 / extension 70 deg); torque Delp et al. 1996 (males):
   # flexion 12.2, extension 7.1 N m. Frame at the wrist joint centre, hand-aligned (x distal, y radial, z dorsal).
   # Segment: the palm (carpals + metacarpals 2 and 3), box 86.2 x 80 x 30 mm, 0.300 kg (de Leva hand 0.61 % of 73 kg = 0.445 kg
   # minus the digits below). palm_contact: middle of the palmar surface, outward normal -z.
@@ -156,7 +156,7 @@ joints:
       thumb_distal_contact: {position: [-0.01185, 0, -0.008], kind: contact}
       thumb_tip: {position: [0, 0, 0], kind: marker}
 
-  # index MCP abduction: axis dorsal (+ z); +q toward the thumb (radial). ROM +-15 deg (issue 5; AAOS ~20 deg).
+  # index MCP abduction: axis dorsal (+ z); +q toward the thumb (radial). ROM +-15 deg (standard clinical tables; AAOS ~20 deg).
   # Torque ESTIMATE 0.8 N m each way. Zero-length link.
   - name: index_mcp_abduction
     parent: wrist_flexion
@@ -169,7 +169,7 @@ joints:
       torque: [-0.8, 0.8]
 
   # index MCP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; proximal phalanx 42.6 mm (MoBL/MyoHand).
-  # ROM 0-90 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 3 N m flexion, 1.5 extension.
+  # ROM 0-90 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 3 N m flexion, 1.5 extension.
   - name: index_mcp_flexion
     parent: index_mcp_abduction
     type: revolute
@@ -188,7 +188,7 @@ joints:
       index_proximal_contact: {position: [-0.0213, 0, -0.009], kind: contact}
 
   # index PIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; middle phalanx 25.1 mm (MoBL/MyoHand).
-  # ROM 0-110 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.5 N m flexion, 0.75 extension.
+  # ROM 0-110 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.5 N m flexion, 0.75 extension.
   - name: index_pip_flexion
     parent: index_mcp_flexion
     type: revolute
@@ -207,7 +207,7 @@ joints:
       index_middle_contact: {position: [-0.01255, 0, -0.008], kind: contact}
 
   # index DIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; distal phalanx 18.1 mm (MoBL/MyoHand).
-  # ROM 0-80 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.6 N m flexion, 0.3 extension.
+  # ROM 0-80 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.6 N m flexion, 0.3 extension.
   - name: index_dip_flexion
     parent: index_pip_flexion
     type: revolute
@@ -226,7 +226,7 @@ joints:
       index_distal_contact: {position: [-0.00905, 0, -0.007], kind: contact}
       index_tip: {position: [0, 0, 0], kind: marker}
 
-  # middle MCP abduction: axis dorsal (+ z); +q toward the thumb (radial deviation of the middle finger). ROM +-15 deg (issue 5; AAOS ~20 deg).
+  # middle MCP abduction: axis dorsal (+ z); +q toward the thumb (radial deviation of the middle finger). ROM +-15 deg (standard clinical tables; AAOS ~20 deg).
   # Torque ESTIMATE 0.8 N m each way. Zero-length link.
   - name: middle_mcp_abduction
     parent: wrist_flexion
@@ -239,7 +239,7 @@ joints:
       torque: [-0.8, 0.8]
 
   # middle MCP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; proximal phalanx 44.7 mm (MoBL/MyoHand).
-  # ROM 0-90 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 3 N m flexion, 1.5 extension.
+  # ROM 0-90 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 3 N m flexion, 1.5 extension.
   - name: middle_mcp_flexion
     parent: middle_mcp_abduction
     type: revolute
@@ -258,7 +258,7 @@ joints:
       middle_proximal_contact: {position: [-0.02235, 0, -0.009], kind: contact}
 
   # middle PIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; middle phalanx 29.1 mm (MoBL/MyoHand).
-  # ROM 0-110 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.5 N m flexion, 0.75 extension.
+  # ROM 0-110 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.5 N m flexion, 0.75 extension.
   - name: middle_pip_flexion
     parent: middle_mcp_flexion
     type: revolute
@@ -277,7 +277,7 @@ joints:
       middle_middle_contact: {position: [-0.01455, 0, -0.008], kind: contact}
 
   # middle DIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; distal phalanx 19.1 mm (MoBL/MyoHand).
-  # ROM 0-80 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.6 N m flexion, 0.3 extension.
+  # ROM 0-80 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.6 N m flexion, 0.3 extension.
   - name: middle_dip_flexion
     parent: middle_pip_flexion
     type: revolute
@@ -316,7 +316,7 @@ joints:
     points:
       ring_metacarpal_contact: {position: [-0.029, 0, -0.012], kind: contact}
 
-  # ring MCP abduction: axis dorsal (- z); +q away from the middle finger (ulnar). ROM +-15 deg (issue 5; AAOS ~20 deg).
+  # ring MCP abduction: axis dorsal (- z); +q away from the middle finger (ulnar). ROM +-15 deg (standard clinical tables; AAOS ~20 deg).
   # Torque ESTIMATE 0.8 N m each way. Zero-length link.
   - name: ring_mcp_abduction
     parent: ring_cmc_flexion
@@ -329,7 +329,7 @@ joints:
       torque: [-0.8, 0.8]
 
   # ring MCP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; proximal phalanx 40.4 mm (MoBL/MyoHand).
-  # ROM 0-90 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 2.2 N m flexion, 1.1 extension.
+  # ROM 0-90 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 2.2 N m flexion, 1.1 extension.
   - name: ring_mcp_flexion
     parent: ring_mcp_abduction
     type: revolute
@@ -348,7 +348,7 @@ joints:
       ring_proximal_contact: {position: [-0.0202, 0, -0.0085], kind: contact}
 
   # ring PIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; middle phalanx 24.9 mm (MoBL/MyoHand).
-  # ROM 0-110 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.1 N m flexion, 0.55 extension.
+  # ROM 0-110 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.1 N m flexion, 0.55 extension.
   - name: ring_pip_flexion
     parent: ring_mcp_flexion
     type: revolute
@@ -367,7 +367,7 @@ joints:
       ring_middle_contact: {position: [-0.01245, 0, -0.0075], kind: contact}
 
   # ring DIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; distal phalanx 18.1 mm (MoBL/MyoHand).
-  # ROM 0-80 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.45 N m flexion, 0.225 extension.
+  # ROM 0-80 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.45 N m flexion, 0.225 extension.
   - name: ring_dip_flexion
     parent: ring_pip_flexion
     type: revolute
@@ -406,7 +406,7 @@ joints:
     points:
       little_metacarpal_contact: {position: [-0.0265, 0, -0.012], kind: contact}
 
-  # little MCP abduction: axis dorsal (- z); +q away from the middle finger (ulnar). ROM +-15 deg (issue 5; AAOS ~20 deg).
+  # little MCP abduction: axis dorsal (- z); +q away from the middle finger (ulnar). ROM +-15 deg (standard clinical tables; AAOS ~20 deg).
   # Torque ESTIMATE 0.8 N m each way. Zero-length link.
   - name: little_mcp_abduction
     parent: little_cmc_flexion
@@ -419,7 +419,7 @@ joints:
       torque: [-0.8, 0.8]
 
   # little MCP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; proximal phalanx 36.1 mm (MoBL/MyoHand).
-  # ROM 0-90 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.6 N m flexion, 0.8 extension.
+  # ROM 0-90 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 1.6 N m flexion, 0.8 extension.
   - name: little_mcp_flexion
     parent: little_mcp_abduction
     type: revolute
@@ -438,7 +438,7 @@ joints:
       little_proximal_contact: {position: [-0.01805, 0, -0.008], kind: contact}
 
   # little PIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; middle phalanx 21.0 mm (MoBL/MyoHand).
-  # ROM 0-110 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.8 N m flexion, 0.4 extension.
+  # ROM 0-110 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.8 N m flexion, 0.4 extension.
   - name: little_pip_flexion
     parent: little_mcp_flexion
     type: revolute
@@ -457,7 +457,7 @@ joints:
       little_middle_contact: {position: [-0.0105, 0, -0.007], kind: contact}
 
   # little DIP flexion(+)/extension(-): axis radial (+y), +q curls toward the palm; distal phalanx 17.3 mm (MoBL/MyoHand).
-  # ROM 0-80 deg (issue 5, standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.35 N m flexion, 0.175 extension.
+  # ROM 0-80 deg (standard clinical tables). Torque ESTIMATE (~ 40 N fingertip force x lever arm): 0.35 N m flexion, 0.175 extension.
   - name: little_dip_flexion
     parent: little_pip_flexion
     type: revolute

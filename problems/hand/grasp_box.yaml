@@ -1,4 +1,4 @@
-# Tripod grasp of a small box (issue 5): the thumb pad on one face, the index and middle pads on the opposite
+# Tripod grasp of a small box: the thumb pad on one face, the index and middle pads on the opposite
 # face, holding a 2.8 x 3 x 3 cm, 60 g box against gravity while minimizing the injury indicator
 # sum_i (tau_i / tau_max,i)^2 (Santos paper, hand biomechanics). The box's faces are named in its own frame
 # (+x, -x, +y, -y, +z, -z); each contact is assigned its face, which keeps the contact constraints smooth for

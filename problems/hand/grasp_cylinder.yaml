@@ -1,4 +1,4 @@
-# Power grasp of a 4 cm x 12 cm, 0.5 kg cylinder (issue 5): find the hand posture and the contact forces
+# Power grasp of a 4 cm x 12 cm, 0.5 kg cylinder: find the hand posture and the contact forces
 # that hold it, minimizing the injury indicator sum_i (tau_i / tau_max,i)^2 (Santos paper, hand biomechanics:
 # "predict hand injury by monitoring the joint torques"). The hand is palm down (gravity -z of the hand
 # frame); the cylinder lies obliquely under the fingers, its axis running from the hypothenar side toward

@@ -1,4 +1,4 @@
-# Precision pinch of a 2 cm (diameter) sphere between the thumb and index pads (issue 5): posture and the two
+# Precision pinch of a 2 cm (diameter) sphere between the thumb and index pads: posture and the two
 # contact forces holding a 20 g sphere, minimizing the largest joint-torque fraction max_i |tau_i| / tau_max,i
 # (min-max by the epigraph). Solve:  predyn solve problems/hand/pinch_sphere.yaml
 name: pinch_sphere

@@ -1,0 +1,200 @@
+#include "problems/cli/solve_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <variant>
+
+#include "ocp/nlp_check.hpp"
+#include "problems/common/atomic_file.hpp"
+#include "problems/common/motion_csv.hpp"
+#include "problems/tasks.hpp"
+
+namespace predyn {
+namespace {
+
+using ocp::VecX;
+
+/// Error messages must fit on one line (some come from libraries and may contain newlines).
+std::string one_line(const char* what) {
+  std::string s(what);
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+const char* hessian_name(solvers::HessianMode h) { return h == solvers::HessianMode::Exact ? "exact" : "lbfgs"; }
+
+}  // namespace
+
+std::string solution_csv(const LoadedProblem& lp, const Eigen::VectorXd& x) {
+  std::vector<std::string> header{"time", "phase"};
+  std::map<std::string, int> index;
+  std::vector<std::vector<int>> phase_cols;
+  for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) {
+    std::vector<int> cols;
+    for (const std::string& c : solution_columns(lp, p)) {
+      auto it = index.find(c);
+      if (it == index.end()) {
+        it = index.emplace(c, static_cast<int>(header.size())).first;
+        header.push_back(c);
+      }
+      cols.push_back(it->second);
+    }
+    phase_cols.push_back(std::move(cols));
+  }
+  const int S = lp.outputs.samples;
+  const int P = static_cast<int>(lp.phases.size());
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(S) * P, static_cast<Eigen::Index>(header.size()),
+                                                   std::numeric_limits<double>::quiet_NaN());
+  double t0 = 0.0;
+  for (int p = 0; p < P; ++p) {
+    const double T = lp.problem->duration_value(lp.phases[p].id, x);
+    for (int s = 0; s < S; ++s) {
+      const double tau = static_cast<double>(s) / (S - 1);
+      const Eigen::Index r = static_cast<Eigen::Index>(p) * S + s;
+      rows(r, 0) = t0 + tau * T;
+      rows(r, 1) = p;
+      const VecX v = solution_values(lp, p, tau, x);
+      for (size_t i = 0; i < phase_cols[p].size(); ++i) rows(r, phase_cols[p][i]) = v[static_cast<Eigen::Index>(i)];
+    }
+    t0 += T;
+  }
+  return format_csv(header, rows);
+}
+
+std::string summary_json(const LoadedProblem& lp, const solvers::SolverOptions& o, const solvers::SolveResult& r) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["status"] = solvers::succeeded(r.status) ? "solved" : "failed";
+  j["solve_status"] = solvers::to_string(r.status);
+  j["solver_status"] = r.solver_status;
+  j["objective"] = r.objective;
+  j["max_violation"] = r.max_violation;
+  j["worst_constraint"] = r.worst_constraint_name.empty() ? ordered_json(nullptr) : ordered_json(r.worst_constraint_name);
+  j["iterations"] = r.iterations;
+  j["wall_time_s"] = r.wall_time;
+  j["evaluations"] = {{"objective", r.counts.objective},   {"gradient", r.counts.gradient},
+                      {"constraints", r.counts.constraints}, {"jacobian", r.counts.jacobian},
+                      {"hessian", r.counts.hessian}};
+  j["solver"] = r.solver.empty() ? o.solver : r.solver;
+  j["hessian"] = hessian_name(o.hessian);
+  ordered_json pass = ordered_json::object();
+  for (const auto& [k, v] : o.passthrough) std::visit([&](const auto& val) { pass[k] = val; }, v);
+  j["options"] = {{"tolerance", o.tolerance},
+                  {"max_iterations", o.max_iterations},
+                  {"max_wall_time_s", o.max_wall_time},
+                  {"passthrough", pass}};
+  j["problem_file"] = lp.path;
+  j["problem_file_hash"] = {{"algorithm", "FNV-1a 64-bit"}, {"hex", lp.fnv1a64}};
+  j["model_file"] = lp.model_path.empty() ? ordered_json(nullptr) : ordered_json(lp.model_path);
+  j["variables"] = lp.problem->num_variables();
+  j["constraints"] = lp.problem->num_constraints();
+  ordered_json phases = ordered_json::array();
+  double t0 = 0.0;
+  for (const PhaseInfo& ph : lp.phases) {
+    const double T = r.x.size() == lp.problem->num_variables() ? lp.problem->duration_value(ph.id, r.x) : 0.0;
+    phases.push_back({{"name", ph.name},
+                      {"start_time_s", t0},
+                      {"duration_s", T},
+                      {"free_duration", lp.problem->duration_variable(ph.id).index >= 0}});
+    t0 += T;
+  }
+  j["phases"] = phases;
+  j["outputs"] = {{"solution_csv", "solution.csv"}, {"samples_per_phase", lp.outputs.samples}};
+  return j.dump(2) + "\n";
+}
+
+int run_solve(const std::string& path, const std::string& solver_override, const std::string& hessian_override,
+              const std::string& out_dir, bool quiet, std::ostream& err) {
+  try {
+    LoadedProblem lp = load_problem_file(path, task_terms());
+    solvers::SolverOptions o = lp.solver;
+    if (!solver_override.empty()) {
+      const auto names = solvers::solver_names();
+      if (std::find(names.begin(), names.end(), solver_override) == names.end())
+        throw std::runtime_error(
+            fmt::format("--solver: unknown solver '{}' (valid: {})", solver_override, join_names(names)));
+      o.solver = solver_override;
+    }
+    if (!hessian_override.empty()) {
+      if (hessian_override == "exact") o.hessian = solvers::HessianMode::Exact;
+      else if (hessian_override == "lbfgs") o.hessian = solvers::HessianMode::Lbfgs;
+      else throw std::runtime_error(fmt::format("--hessian: expected exact or lbfgs, got '{}'", hessian_override));
+    }
+    o.quiet = quiet;
+    const std::filesystem::path dir =
+        out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(path).stem() : std::filesystem::path(out_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir))
+      throw std::runtime_error(fmt::format("cannot create the output directory '{}': {}", dir.string(),
+                                           ec ? ec.message() : "not a directory"));
+
+    solvers::SolveResult r;
+    try {
+      r = solvers::solve(*lp.problem, o);
+    } catch (const std::invalid_argument& e) {  // options the solver rejects: point at the solver section
+      throw InputError(lp.path, lp.solver_line, lp.solver_column, fmt::format("solver settings: {}", e.what()));
+    }
+    const std::string csv_path = (dir / "solution.csv").string(), json_path = (dir / "summary.json").string();
+    write_file_atomically(csv_path, solution_csv(lp, r.x));
+    write_file_atomically(json_path, summary_json(lp, o, r));
+    const bool ok = solvers::succeeded(r.status);
+    if (!quiet || !ok)
+      err << fmt::format("predyn: {} {}: {} ({}), objective {:.10g}, max violation {:.3g}{}, {} iterations, {:.3f} s; "
+                         "wrote {} and {}\n",
+                         ok ? "solved" : "FAILED to solve", path, solvers::to_string(r.status), r.solver_status,
+                         r.objective, r.max_violation,
+                         r.worst_constraint_name.empty() ? "" : " (worst: " + r.worst_constraint_name + ")",
+                         r.iterations, r.wall_time, csv_path, json_path);
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
+    err << "predyn: error: " << one_line(e.what()) << '\n';
+    return 2;
+  }
+}
+
+int run_check_problem_gradients(const std::string& path, int states, unsigned seed, std::ostream& out) {
+  LoadedProblem lp = load_problem_file(path, task_terms());
+  ocp::OcpProblem& p = *lp.problem;
+  const int n = p.num_variables(), m = p.num_constraints();
+  VecX x0(n), xl(n), xu(n), gl(m), gu(m);
+  p.initial_guess(x0);
+  p.bounds(xl, xu, gl, gu);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<BlockReport> worst;
+  const auto worse = [](const BlockReport& a, const BlockReport& b) {  // is a worse than b?
+    if ((a.sparsity_violations > 0) != (b.sparsity_violations > 0)) return a.sparsity_violations > 0;
+    return a.worst_ratio > b.worst_ratio;
+  };
+  for (int s = 0; s < std::max(states, 1); ++s) {
+    VecX x = x0;
+    if (s > 0)
+      for (int j = 0; j < n; ++j)
+        x[j] = std::clamp(x0[j] + 0.1 * std::max(1.0, std::abs(x0[j])) * u(rng), xl[j], xu[j]);
+    const VecX lambda = VecX::NullaryExpr(m, [&] { return u(rng); });
+    for (const BlockReport& r : ocp::check_nlp_derivatives(p, x, lambda, 1.0)) {
+      auto it = std::find_if(worst.begin(), worst.end(),
+                             [&](const BlockReport& w) { return w.function == r.function && w.block == r.block; });
+      if (it == worst.end()) worst.push_back(r);
+      else if (worse(r, *it)) *it = r;
+    }
+  }
+  out << fmt::format("problem {}: {} variables, {} constraints; whole-NLP derivative check at the initial guess and {} "
+                     "random points near it, random multipliers (worst = error / tolerance, passes at <= 1)\n",
+                     path, n, m, std::max(states, 1) - 1);
+  out << format_reports(worst);
+  const bool ok = std::all_of(worst.begin(), worst.end(), [](const BlockReport& r) { return r.passed(); });
+  out << (ok ? "all derivatives match finite differences and their declared sparsity\n"
+             : "MISMATCH: some derivatives disagree with finite differences or their sparsity\n");
+  return ok ? 0 : 1;
+}
+
+}  // namespace predyn

@@ -1,0 +1,186 @@
+#include "problems/cli/walk_command.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "dynamics/input_error.hpp"
+#include "problems/common/atomic_file.hpp"
+#include "problems/common/passive_torque_file.hpp"
+#include "problems/walking/walk.hpp"
+#include "problems/walking/walking_file.hpp"
+#include "problems/walking/walking_report.hpp"
+
+namespace predyn {
+namespace {
+
+/// What a verified motion must meet (docs/walking-format.md, "Verification").
+struct Limits {
+  double node_violation = 1e-6, penetration = 1e-3, joint_limits = 1e-6, zmp_outside = 1e-6, junction = 1e-9,
+         replay = 1e-3;
+};
+
+}  // namespace
+
+int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err) {
+  namespace fs = std::filesystem;
+  WalkRequest req;
+  std::unique_ptr<Model> model;
+  try {
+    const fs::path dir(opt.stages_dir);
+    WalkingStageFile fi = load_walking_stage_file((dir / "initial.yaml").string());
+    WalkingStageFile fn = load_walking_stage_file((dir / "normal.yaml").string());
+    WalkingStageFile ff = load_walking_stage_file((dir / "final.yaml").string());
+    if (fi.spec.stage != WalkingStage::Initial || fn.spec.stage != WalkingStage::Normal ||
+        ff.spec.stage != WalkingStage::Final)
+      throw InputError(opt.stages_dir, 0, 0, "initial.yaml, normal.yaml and final.yaml must declare those stages");
+    if (fi.model_path != fn.model_path || ff.model_path != fn.model_path)
+      throw InputError(fn.path, 0, 0, "the three stage files must name the same model");
+    model = std::move(fn.model);
+    req.distance = opt.distance;
+    req.normal = fn.spec;
+    req.solver = fn.solver;
+    req.initial = fi.spec;
+    req.final = ff.spec;
+    req.initial_solver = fi.solver;
+    req.final_solver = ff.solver;
+    if (opt.step_length) req.normal.gait.step_length = *opt.step_length;
+    if (opt.speed) req.normal.gait.speed = *opt.speed;
+    if (opt.mode) {
+      if (*opt.mode == "seed") req.normal.mode = WalkingMode::Seed;
+      else if (*opt.mode == "contact") req.normal.mode = WalkingMode::Contact;
+      else throw InputError("--mode", 0, 0, fmt::format("expected seed or contact, got '{}'", *opt.mode));
+    }
+    if (!(req.distance > 0)) throw InputError("--distance", 0, 0, fmt::format("must be positive, got {}", req.distance));
+    if (!(req.normal.gait.step_length > 0.1 && req.normal.gait.step_length < 2.0))
+      throw InputError("--step-length", 0, 0,
+                       fmt::format("expected a step length in (0.1, 2) m, got {}", req.normal.gait.step_length));
+    if (!(req.normal.gait.speed > 0.1 && req.normal.gait.speed < 5.0))
+      throw InputError("--speed", 0, 0, fmt::format("expected a speed in (0.1, 5) m/s, got {}", req.normal.gait.speed));
+    for (auto* s : {&req.solver, &*req.initial_solver, &*req.final_solver}) s->quiet = opt.quiet;
+    if (opt.garment) req.normal.passive_torques = load_passive_torques(*opt.garment, *model);
+  } catch (const InputError& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  WalkResult w;
+  try {
+    w = solve_walk(*model, req);
+  } catch (const std::invalid_argument& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  // ---- report ----
+  const Limits lim;
+  const WalkVerification& v = w.verification;
+  std::vector<std::string> failures;
+  for (const SolvedStage& s : w.stages)
+    if (!solvers::succeeded(s.result.status))
+      failures.push_back(fmt::format(
+          "{} stage: {} ({}), worst constraint {} violated by {:.3g}", s.name, solvers::to_string(s.result.status),
+          s.result.solver_status,
+          s.result.worst_constraint >= 0 ? describe_walking_constraint(s.stage, s.result.worst_constraint)
+                                         : s.result.worst_constraint_name,
+          s.result.max_violation));
+  auto check = [&](double value, double bound, const std::string& what) {
+    if (!(value <= bound)) failures.push_back(fmt::format("{} {:.3g} exceeds {:.3g}", what, value, bound));
+  };
+  check(v.max_node_violation, lim.node_violation, "constraint violation at the nodes");
+  check(v.max_penetration, lim.penetration, fmt::format("ground penetration between nodes (m; {})", v.penetration_worst));
+  check(v.max_joint_limit_violation, lim.joint_limits, "joint-limit violation between nodes");
+  if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
+  check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
+  if (req.normal.mode == WalkingMode::Contact) {
+    check(v.replay.deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay.worst));
+  }
+
+  // steady walking: the gait measures come from the repeated normal strides when there are any
+  GaitSummaryOptions gait_options;
+  for (int r = 0; r < w.normal_repeats; ++r) gait_options.stages.push_back(1 + r);
+  const GaitSummary gait = summarize_gait(w.trajectory, gait_options);
+  nlohmann::ordered_json j;
+  j["status"] = failures.empty() ? "solved" : "failed";
+  j["failures"] = failures;
+  j["distance_m"] = req.distance;
+  j["mode"] = w.trajectory.mode;
+  j["normal_stride_repeats"] = w.normal_repeats;
+  j["first_step_m"] = w.first_step;
+  j["duration_s"] = w.trajectory.time.empty() ? 0.0 : w.trajectory.time.back();
+  j["garment"] = opt.garment ? nlohmann::ordered_json(*opt.garment) : nlohmann::ordered_json();
+  for (const PassiveJointTorque& l : req.normal.passive_torques) j["passive_torque_joints"].push_back(l.joint_name);
+  for (const SolvedStage& s : w.stages) {
+    nlohmann::ordered_json st;
+    st["status"] = solvers::to_string(s.result.status);
+    st["solver_status"] = s.result.solver_status;
+    st["objective"] = s.result.objective;
+    st["max_violation"] = s.result.max_violation;
+    st["worst_constraint"] = s.result.worst_constraint_name;
+    st["iterations"] = s.result.iterations;
+    st["wall_time_s"] = s.result.wall_time;
+    st["warm_start_iterations"] = s.warm_start_iterations;
+    st["warm_start_wall_time_s"] = s.warm_start_seconds;
+    st["variables"] = s.stage.problem->num_variables();
+    st["constraints"] = s.stage.problem->num_constraints();
+    st["duration_s"] = s.stage.duration;
+    j["stages"][s.name] = st;
+  }
+  j["verification"] = nlohmann::ordered_json{{"max_node_violation", v.max_node_violation},
+                       {"worst_node_constraint", v.worst_node_constraint},
+                       {"max_penetration_between_nodes_m", v.max_penetration},
+                       {"penetration_worst", v.penetration_worst},
+                       {"max_stance_slip_m", v.max_stance_slip},
+                       {"stance_slip_worst", v.stance_slip_worst},
+                       {"max_contact_lift_m", v.max_contact_lift},
+                       {"contact_lift_worst", v.contact_lift_worst},
+                       {"max_joint_limit_violation", v.max_joint_limit_violation},
+                       {"max_zmp_outside_support_m", v.max_zmp_outside},
+                       {"zmp_worst", v.zmp_worst},
+                       {"max_junction_jump_q", v.max_junction_jump_q},
+                       {"max_junction_jump_qd", v.max_junction_jump_qd},
+                       {"max_replay_deviation_rad", v.replay.deviation},
+                       {"replay_status", v.replay.status},
+                       {"replay_worst", v.replay.worst},
+                       {"max_replay_force_change_n", v.replay.max_force_change},
+                       {"replay_force_change_worst", v.replay.force_change_worst},
+                       {"max_replay_unbalanced", v.replay.max_unbalanced},
+                       {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
+  j["gait"] = to_json(gait);
+  try {
+    fs::create_directories(opt.out_dir);
+    const fs::path o(opt.out_dir);
+    write_walking_solution_csv(w.trajectory, (o / "solution.csv").string());
+    write_opensim_mot(w.trajectory, (o / "walk.mot").string());
+    write_file_atomically((o / "summary.json").string(), j.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+  out << fmt::format("walk of {} m: initial stage, {} x normal stride, final stage ({} mode), {:.2f} s\n", req.distance,
+                     w.normal_repeats, w.trajectory.mode, j["duration_s"].get<double>());
+  for (const SolvedStage& s : w.stages)
+    out << fmt::format("  {:<8} {:<16} objective {:.6g}  iterations {:>4}  {:.2f} s  max violation {:.2e}"
+                       "  (warm start: {} iterations, {:.2f} s)\n",
+                       s.name, solvers::to_string(s.result.status), s.result.objective, s.result.iterations,
+                       s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
+  out << fmt::format(
+      "  between nodes: penetration {:.2e} m, contact points lift {:.2e} m ({}) and slip {:.2e} m ({}), joint limits "
+      "{:.2e}, ZMP outside {:.2e} m; junction jumps q {:.1e} qd {:.1e}\n",
+      v.max_penetration, v.max_contact_lift, v.contact_lift_worst.empty() ? "none" : v.contact_lift_worst,
+      v.max_stance_slip, v.stance_slip_worst.empty() ? "none" : v.stance_slip_worst, v.max_joint_limit_violation,
+      v.max_zmp_outside, v.max_junction_jump_q, v.max_junction_jump_qd);
+  if (v.replay.deviation >= 0)
+    out << fmt::format(
+        "  forward-dynamics replay: deviation {:.2e} ({}); forces within {:.1f} N of the interpolated samples ({}), "
+        "unbalanced virtual-joint force {:.2e} ({})\n",
+        v.replay.deviation, v.replay.worst, v.replay.max_force_change, v.replay.force_change_worst,
+        v.replay.max_unbalanced, v.replay.unbalanced_worst);
+  out << format_gait_summary(gait);
+  out << fmt::format("results in {}/ (solution.csv, summary.json, walk.mot)\n", opt.out_dir);
+  for (const std::string& f : failures) err << "predyn: " << f << "\n";
+  return failures.empty() ? 0 : 1;
+}
+
+}  // namespace predyn

@@ -1,0 +1,600 @@
+#include "problems/common/term_registry.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "ocp/terms.hpp"
+#include "problems/common/body_terms.hpp"
+
+namespace predyn {
+
+std::string join_names(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTauTol = 1e-12;  // a τ this close to a node is that node
+}  // namespace
+
+// ============================== TermContext ==============================
+
+TermContext::TermContext(const YamlReader& reader, const YAML::Node& term, ocp::OcpProblem& problem,
+                         const std::vector<PhaseInfo>& phases, const Model* model,
+                         std::vector<TermArtifact>* artifacts)
+    : reader_(reader), node_(term), problem_(problem), phases_(phases), model_(model), artifacts_(artifacts) {
+  type_ = reader_.str(reader_.require(term, "type", "term"), "term type");
+  name_ = YamlReader::present(term["name"]) ? reader_.str(term["name"], "term name") : type_;
+}
+
+void TermContext::fail(const YAML::Node& n, const std::string& message) const {
+  reader_.fail(n.IsDefined() ? n : node_, fmt::format("term '{}' ({}): {}", name_, type_, message));
+}
+
+YAML::Node TermContext::parameters(const std::vector<std::string>& allowed) const {
+  const YAML::Node p = node_["parameters"];
+  if (!YamlReader::present(p)) return YAML::Node(YAML::NodeType::Map);
+  if (!p.IsMap()) fail(p, "parameters: expected a mapping");
+  std::vector<std::string> seen;
+  for (const auto& kv : p) {
+    const std::string k = kv.first.Scalar();
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) fail(kv.first, fmt::format("duplicate parameter '{}'", k));
+    seen.push_back(k);
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+      fail(kv.first, allowed.empty() ? fmt::format("unknown parameter '{}' (this term type takes no parameters)", k)
+                                     : fmt::format("unknown parameter '{}' (expected one of: {})", k, join_names(allowed)));
+  }
+  return p;
+}
+
+YAML::Node TermContext::require(const YAML::Node& params, const std::string& key) const {
+  const YAML::Node n = params[key];
+  if (!YamlReader::present(n)) {
+    const YAML::Node p = node_["parameters"];
+    fail(p.IsDefined() ? p : node_, fmt::format("missing required parameter '{}'", key));
+  }
+  return n;
+}
+
+const PhaseInfo& TermContext::phase_named(const YAML::Node& n) const {
+  const std::string name = reader_.str(n, fmt::format("term '{}' ({}): phase", name_, type_));
+  for (const PhaseInfo& p : phases_)
+    if (p.name == name) return p;
+  std::vector<std::string> names;
+  for (const PhaseInfo& p : phases_) names.push_back(p.name);
+  fail(n, fmt::format("unknown phase '{}' (phases: {})", name, join_names(names)));
+}
+
+const PhaseInfo& TermContext::phase() const {
+  used_phase_ = true;
+  const YAML::Node n = node_["phase"];
+  if (!YamlReader::present(n)) {
+    std::vector<std::string> names;
+    for (const PhaseInfo& p : phases_) names.push_back(p.name);
+    fail(node_, fmt::format("missing required field 'phase' (one of: {})", join_names(names)));
+  }
+  return phase_named(n);
+}
+
+double TermContext::weight() const {
+  used_weight_ = true;
+  const YAML::Node n = node_["weight"];
+  if (!YamlReader::present(n)) return 1.0;
+  return reader_.number(n, fmt::format("term '{}' ({}): weight", name_, type_));
+}
+
+Where TermContext::where(std::optional<Where> fallback) const {
+  used_where_ = true;
+  const YAML::Node n = node_["where"];
+  const char* expected = "expected start, end, all, {tau: x} or {window: [a, b]} with 0 <= x, a <= b <= 1";
+  if (!YamlReader::present(n)) {
+    if (fallback) return *fallback;
+    fail(node_, fmt::format("missing required field 'where' ({})", expected));
+  }
+  Where w;
+  if (n.IsScalar()) {
+    const std::string s = n.Scalar();
+    if (s == "start") w.kind = Where::Kind::Start;
+    else if (s == "end") w.kind = Where::Kind::End;
+    else if (s == "all") w.kind = Where::Kind::All;
+    else fail(n, fmt::format("where: got '{}', {}", s, expected));
+    return w;
+  }
+  if (!n.IsMap() || n.size() != 1) fail(n, fmt::format("where: {}", expected));
+  reader_.allow_keys(n, {"tau", "window"}, fmt::format("term '{}' ({}): where", name_, type_));
+  if (const YAML::Node t = n["tau"]) {
+    w.kind = Where::Kind::Tau;
+    w.tau = reader_.number(t, fmt::format("term '{}' ({}): where.tau", name_, type_));
+    if (w.tau < 0.0 || w.tau > 1.0) fail(t, fmt::format("where.tau must be in [0, 1] (normalized time), got {}", w.tau));
+    return w;
+  }
+  const YAML::Node win = n["window"];
+  const Eigen::VectorXd ab = reader_.vector(win, fmt::format("term '{}' ({}): where.window", name_, type_), 2, false, false);
+  if (!(ab[0] >= 0.0 && ab[0] <= ab[1] && ab[1] <= 1.0))
+    fail(win, fmt::format("where.window must satisfy 0 <= a <= b <= 1, got [{}, {}]", ab[0], ab[1]));
+  w.kind = Where::Kind::Window;
+  w.begin = ab[0];
+  w.end = ab[1];
+  return w;
+}
+
+PhasePoint TermContext::point(const PhaseInfo& ph, const Where& w) const {
+  const int K = problem_.num_nodes(ph.id);
+  const YAML::Node at = node_["where"];
+  switch (w.kind) {
+    case Where::Kind::Start: return {0, -1.0};
+    case Where::Kind::End: return {K - 1, -1.0};
+    case Where::Kind::Tau: {
+      int nearest = 0;
+      for (int k = 0; k < K; ++k)
+        if (std::abs(problem_.node_tau(ph.id, k) - w.tau) < std::abs(problem_.node_tau(ph.id, nearest) - w.tau))
+          nearest = k;
+      if (std::abs(problem_.node_tau(ph.id, nearest) - w.tau) <= kTauTol) return {nearest, -1.0};
+      if (ph.bspline) return {-1, w.tau};
+      fail(at, fmt::format("phase '{}' is a collocation phase: where.tau must be a node (nearest node: tau = {:.6g})",
+                           ph.name, problem_.node_tau(ph.id, nearest)));
+    }
+    case Where::Kind::All:
+    case Where::Kind::Window: break;
+  }
+  fail(at, "this term applies at one point: where must be start, end or {tau: x}");
+}
+
+std::vector<int> TermContext::nodes(const PhaseInfo& ph, const Where& w) const {
+  const int K = problem_.num_nodes(ph.id);
+  std::vector<int> out;
+  if (w.kind == Where::Kind::All || w.kind == Where::Kind::Window) {
+    const double a = w.kind == Where::Kind::All ? 0.0 : w.begin, b = w.kind == Where::Kind::All ? 1.0 : w.end;
+    for (int k = 0; k < K; ++k) {
+      const double t = problem_.node_tau(ph.id, k);
+      if (t >= a - kTauTol && t <= b + kTauTol) out.push_back(k);
+    }
+    if (out.empty())
+      fail(node_["where"], fmt::format("the window [{}, {}] contains no node of phase '{}' ({} nodes)", a, b, ph.name, K));
+    return out;
+  }
+  const PhasePoint p = point(ph, w);
+  if (p.node < 0) fail(node_["where"], fmt::format("where.tau = {} is not a node of phase '{}'", w.tau, ph.name));
+  return {p.node};
+}
+
+int TermContext::channel(const PhaseInfo& ph, const YAML::Node& n) const {
+  const std::string name = reader_.str(n, fmt::format("term '{}' ({}): channel", name_, type_));
+  try {
+    return problem_.channel(ph.id, name);
+  } catch (const std::invalid_argument& e) {
+    fail(n, e.what());
+  }
+}
+
+std::vector<int> TermContext::components(const PhaseInfo& ph, int ch, const YAML::Node& n) const {
+  const int size = problem_.channel_size(ph.id, ch);
+  std::vector<int> out;
+  if (!YamlReader::present(n)) {
+    for (int i = 0; i < size; ++i) out.push_back(i);
+    return out;
+  }
+  const std::vector<std::string>& names = ph.component_names.at(ch);
+  if (!n.IsSequence() || n.size() == 0)
+    fail(n, fmt::format("components: expected a non-empty list of indices (0..{}) or names ({})", size - 1,
+                        join_names(names)));
+  for (const YAML::Node& e : n) {
+    long long idx = -1;
+    int c = -1;
+    if (e.IsScalar() && YAML::convert<long long>::decode(e, idx)) {
+      if (idx < 0 || idx >= size)
+        fail(e, fmt::format("component {} out of range: channel '{}' of phase '{}' has {} components", idx,
+                            ph.channels.at(ch), ph.name, size));
+      c = static_cast<int>(idx);
+    } else if (e.IsScalar()) {
+      const auto it = std::find(names.begin(), names.end(), e.Scalar());
+      if (it == names.end())
+        fail(e, fmt::format("unknown component '{}' (expected an index 0..{} or one of: {})", e.Scalar(), size - 1,
+                            join_names(names)));
+      c = static_cast<int>(it - names.begin());
+    } else {
+      fail(e, "components: expected an index or a name");
+    }
+    if (std::find(out.begin(), out.end(), c) != out.end()) fail(e, fmt::format("component '{}' listed twice", names[c]));
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::vector<std::string> TermContext::component_names(const PhaseInfo& ph, int ch, const std::vector<int>& comps) const {
+  std::vector<std::string> out;
+  for (int c : comps) out.push_back(ph.component_names.at(ch).at(c));
+  return out;
+}
+
+std::vector<ocp::Input> TermContext::channel_inputs(const PhaseInfo& ph, int ch, const std::vector<int>& comps,
+                                                    const PhasePoint& pt) const {
+  // One Input per run of consecutive components: the same slices the C++ API would take.
+  std::vector<ocp::Input> out;
+  for (size_t i = 0; i < comps.size();) {
+    size_t j = i + 1;
+    while (j < comps.size() && comps[j] == comps[j - 1] + 1) ++j;
+    const int off = comps[i], len = static_cast<int>(j - i);
+    out.push_back(pt.node >= 0 ? problem_.channel_at(ph.id, ch, pt.node, off, len)
+                               : problem_.channel_at_tau(ph.id, ch, pt.tau, off, len));
+    i = j;
+  }
+  return out;
+}
+
+std::vector<ocp::Input> TermContext::body_inputs(const PhaseInfo& ph, int node) const {
+  if (!ph.body_state)
+    fail(node_["phase"], fmt::format("phase '{}' does not carry the model's state [q, qd, qdd]: use a phase with "
+                                     "'from_model: true' (B-spline, or collocation with dynamics double_integrator)",
+                                     ph.name));
+  if (ph.bspline)
+    return {problem_.channel_at(ph.id, 0, node), problem_.channel_at(ph.id, 1, node), problem_.channel_at(ph.id, 2, node)};
+  return {problem_.channel_at(ph.id, 0, node), problem_.channel_at(ph.id, 1, node)};
+}
+
+Eigen::VectorXd TermContext::values(const YAML::Node& n, const std::string& what, int size, bool allow_infinite) const {
+  return reader_.vector(n, fmt::format("term '{}' ({}): {}", name_, type_, what), size, true, allow_infinite);
+}
+
+std::pair<Eigen::VectorXd, Eigen::VectorXd> TermContext::bounds(const YAML::Node& p, int size) const {
+  const YAML::Node v = p["value"], lo = p["lower"], hi = p["upper"];
+  const bool has_v = YamlReader::present(v), has_lo = YamlReader::present(lo), has_hi = YamlReader::present(hi);
+  if (has_v && (has_lo || has_hi)) fail(v, "give either 'value' or 'lower'/'upper', not both");
+  if (!has_v && !has_lo && !has_hi)
+    fail(node_["parameters"], "missing 'value' (equality) or 'lower' and/or 'upper' (bounds)");
+  if (has_v) {
+    const Eigen::VectorXd x = values(v, "value", size);
+    return {x, x};
+  }
+  Eigen::VectorXd l = has_lo ? values(lo, "lower", size, true) : Eigen::VectorXd::Constant(size, -kInf);
+  Eigen::VectorXd u = has_hi ? values(hi, "upper", size, true) : Eigen::VectorXd::Constant(size, kInf);
+  for (int i = 0; i < size; ++i)
+    if (l[i] > u[i]) fail(has_lo ? lo : hi, fmt::format("lower[{}] = {} > upper[{}] = {}", i, l[i], i, u[i]));
+  return {l, u};
+}
+
+const Model& TermContext::require_model() const {
+  if (!model_)
+    fail(node_["type"], "needs a body model: add 'model: path/to/model.yaml' at the top of the problem file");
+  return *model_;
+}
+
+std::vector<int> TermContext::joints(const YAML::Node& n) const {
+  const Model& m = require_model();
+  std::vector<int> out;
+  if (!YamlReader::present(n)) {
+    for (int j = 0; j < m.nq; ++j)
+      if (m.joints[j].actuated) out.push_back(j);
+    return out;
+  }
+  std::vector<std::string> valid;
+  for (const Joint& j : m.joints) valid.push_back(j.name);
+  if (!n.IsSequence() || n.size() == 0) fail(n, fmt::format("joints: expected a non-empty list of joint names ({})", join_names(valid)));
+  for (const YAML::Node& e : n) {
+    const std::string name = reader_.str(e, fmt::format("term '{}' ({}): joint", name_, type_));
+    const int j = m.joint_index(name);
+    if (j < 0) fail(e, fmt::format("model '{}' has no joint '{}' (joints: {})", m.name, name, join_names(valid)));
+    if (std::find(out.begin(), out.end(), j) != out.end()) fail(e, fmt::format("joint '{}' listed twice", name));
+    out.push_back(j);
+  }
+  return out;
+}
+
+void TermContext::check_unused() const {
+  const auto reject = [&](const char* key, bool used, const char* why) {
+    const YAML::Node n = node_[key];
+    if (n.IsDefined() && !used) fail(n, fmt::format("this term type does not take '{}' ({})", key, why));
+  };
+  reject("phase", used_phase_, "it names its phases in its parameters");
+  reject("where", used_where_, "it applies to a whole phase or a fixed point");
+  reject("weight", used_weight_, "it is a constraint, not a cost");
+}
+
+// ============================== built-in terms ==============================
+
+namespace {
+
+using ocp::Input;
+using ocp::LinearTerm;
+using ocp::VecX;
+
+/// channel = value, or lower <= channel <= upper, at one point (start, end, tau).
+void boundary_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "components", "value", "lower", "upper"});
+  const PhaseInfo& ph = c.phase();
+  const int ch = c.channel(ph, c.require(p, "channel"));
+  const std::vector<int> comps = c.components(ph, ch, p["components"]);
+  const int m = static_cast<int>(comps.size());
+  const auto [lo, hi] = c.bounds(p, m);
+  const PhasePoint at = c.point(ph, c.where());
+  c.problem().add_constraint(c.name(), LinearTerm::identity(m, c.component_names(ph, ch, comps)),
+                             c.channel_inputs(ph, ch, comps, at), lo, hi, ph.id.index, at.node);
+}
+
+/// lower <= channel <= upper on every node of a window (default: all nodes).
+void path_bounds_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "components", "lower", "upper"});
+  const PhaseInfo& ph = c.phase();
+  const int ch = c.channel(ph, c.require(p, "channel"));
+  const std::vector<int> comps = c.components(ph, ch, p["components"]);
+  const int m = static_cast<int>(comps.size());
+  const auto [lo, hi] = c.bounds(p, m);
+  auto id = LinearTerm::identity(m, c.component_names(ph, ch, comps));
+  for (int k : c.nodes(ph, c.where(Where::all())))
+    c.problem().add_constraint(c.name(), id, c.channel_inputs(ph, ch, comps, {k, -1.0}), lo, hi, ph.id.index, k);
+}
+
+/// weight · ∫ Σ w_i (c_i − r_i)² dt over the phase, by the phase's quadrature.
+void integral_squares_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "components", "weights", "reference"});
+  const PhaseInfo& ph = c.phase();
+  const int ch = c.channel(ph, c.require(p, "channel"));
+  const std::vector<int> comps = c.components(ph, ch, p["components"]);
+  const int m = static_cast<int>(comps.size());
+  const VecX w = YamlReader::present(p["weights"]) ? c.values(p["weights"], "weights", m) : VecX::Ones(m);
+  const VecX r = YamlReader::present(p["reference"]) ? c.values(p["reference"], "reference", m) : VecX::Zero(m);
+  auto sq = std::make_shared<ocp::WeightedSquaresTerm>(w, r);
+  c.problem().add_integral_cost(
+      c.name(), sq, ph.id, [&](int k) { return c.channel_inputs(ph, ch, comps, {k, -1.0}); }, c.weight());
+}
+
+/// The `initial_bound` parameter of the epigraph terms (default 1).
+double initial_bound(const TermContext& c, const YAML::Node& p) {
+  if (!YamlReader::present(p["initial_bound"])) return 1.0;
+  const double z = c.values(p["initial_bound"], "initial_bound", 1)[0];
+  if (z < 0.0) c.fail(p["initial_bound"], fmt::format("initial_bound must be >= 0, got {}", z));
+  return z;
+}
+
+/// weight · max over the window's nodes of max_i |w_i c_i| (epigraph: a bound variable z, −z <= w∘c <= z).
+void minmax_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "components", "weights", "initial_bound"});
+  const PhaseInfo& ph = c.phase();
+  const int ch = c.channel(ph, c.require(p, "channel"));
+  const std::vector<int> comps = c.components(ph, ch, p["components"]);
+  const int m = static_cast<int>(comps.size());
+  const VecX w = YamlReader::present(p["weights"]) ? c.values(p["weights"], "weights", m) : VecX::Ones(m);
+  auto id = LinearTerm::identity(m, c.component_names(ph, ch, comps));
+  std::vector<ocp::OcpProblem::EpigraphItem> items;
+  for (int k : c.nodes(ph, c.where(Where::all())))
+    items.push_back({c.name(), id, c.channel_inputs(ph, ch, comps, {k, -1.0}), ph.id.index, k});
+  c.problem().add_minmax_epigraph(c.name(), items, w, c.weight(), initial_bound(c, p));
+}
+
+/// weight · T of a phase with a free duration.
+void minimum_time_term(const TermContext& c) {
+  c.parameters({});
+  const PhaseInfo& ph = c.phase();
+  if (c.problem().duration_variable(ph.id).index < 0)
+    c.fail(c.node()["phase"], fmt::format("phase '{}' has a fixed duration: give it duration: {{free: true, guess, "
+                                          "lower, upper}}", ph.name));
+  c.problem().add_cost(c.name(), std::make_shared<LinearTerm>(ocp::MatX::Ones(1, 1), VecX::Zero(1)),
+                       {c.problem().duration(ph.id)}, c.weight(), -1, ph.id.index);
+}
+
+/// A channel at the end of `phase` equals the same channel at the start of `to` (Eq. 7 linkage).
+void continuity_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "to", "components"});
+  const PhaseInfo& a = c.phase();
+  const PhaseInfo& b = c.phase_named(c.require(p, "to"));
+  const YAML::Node chn = c.require(p, "channel");
+  const int ca = c.channel(a, chn), cb = c.channel(b, chn);
+  const int n = c.problem().channel_size(a.id, ca);
+  if (c.problem().channel_size(b.id, cb) != n)
+    c.fail(chn, fmt::format("channel '{}' has {} components in phase '{}' but {} in phase '{}'", chn.Scalar(), n,
+                            a.name, c.problem().channel_size(b.id, cb), b.name));
+  const std::vector<int> comps = c.components(a, ca, p["components"]);
+  const int Ka = c.problem().num_nodes(a.id);
+  auto diff = LinearTerm::difference(n, comps, VecX::Zero(static_cast<int>(comps.size())),
+                                     c.component_names(a, ca, comps));
+  const int m = static_cast<int>(comps.size());
+  c.problem().add_constraint(c.name(), diff,
+                             {c.problem().channel_at(a.id, ca, Ka - 1), c.problem().channel_at(b.id, cb, 0)},
+                             VecX::Zero(m), VecX::Zero(m), a.id.index, Ka - 1);
+}
+
+/// channel(end) − channel(start) = offset, leaving out the `except` components.
+void periodicity_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"channel", "except", "offset"});
+  const PhaseInfo& ph = c.phase();
+  const int ch = c.channel(ph, c.require(p, "channel"));
+  const int n = c.problem().channel_size(ph.id, ch);
+  std::vector<int> excluded;
+  if (YamlReader::present(p["except"])) excluded = c.components(ph, ch, p["except"]);
+  std::vector<int> kept;
+  for (int i = 0; i < n; ++i)
+    if (std::find(excluded.begin(), excluded.end(), i) == excluded.end()) kept.push_back(i);
+  if (kept.empty()) c.fail(p["except"], "every component is excepted: nothing left to constrain");
+  const VecX full = YamlReader::present(p["offset"]) ? c.values(p["offset"], "offset", n) : VecX::Zero(n);
+  VecX offset(static_cast<int>(kept.size()));
+  for (size_t i = 0; i < kept.size(); ++i) offset[static_cast<int>(i)] = full[kept[i]];
+  const int K = c.problem().num_nodes(ph.id);
+  const int m = static_cast<int>(kept.size());
+  c.problem().add_constraint(c.name(), LinearTerm::difference(n, kept, offset, c.component_names(ph, ch, kept)),
+                             {c.problem().channel_at(ph.id, ch, K - 1), c.problem().channel_at(ph.id, ch, 0)},
+                             VecX::Zero(m), VecX::Zero(m), ph.id.index, K - 1);
+}
+
+/// Per-output weights of the torque terms: explicit `weights`, or `normalize: true` → by each
+/// joint's torque limits. For sums of squares (smooth): w_j = 1/L_j² with L_j = max(|τ_min|, |τ_max|).
+/// For the epigraph: w⁺_j = 1/τ_max and w⁻_j = 1/|τ_min| (returned in `lower`), so that the bound z
+/// is the largest fraction of the limit on the side the torque is on.
+VecX torque_weights(const TermContext& c, const YAML::Node& p, const std::vector<int>& joints, bool squared,
+                    VecX* lower = nullptr) {
+  const int m = static_cast<int>(joints.size());
+  const bool has_w = YamlReader::present(p["weights"]);
+  const bool normalize = YamlReader::present(p["normalize"]) &&
+                         c.reader().boolean(p["normalize"], fmt::format("term '{}' ({}): normalize", c.name(), c.type()));
+  if (has_w && normalize) c.fail(p["weights"], "give either 'weights' or 'normalize: true', not both");
+  if (has_w) return c.values(p["weights"], "weights", m);
+  VecX w = VecX::Ones(m);
+  if (!normalize) return w;
+  const Model& model = c.require_model();
+  if (lower) *lower = VecX::Ones(m);
+  for (int r = 0; r < m; ++r) {
+    const Joint& j = model.joints[joints[r]];
+    const double L = std::max(std::abs(j.tau_min), std::abs(j.tau_max));
+    const bool finite = std::isfinite(L) && L > 0.0 && (squared || (j.tau_max > 0.0 && j.tau_min < 0.0 &&
+                                                                   std::isfinite(j.tau_max) && std::isfinite(j.tau_min)));
+    if (!finite)
+      c.fail(p["normalize"], fmt::format("normalize: joint '{}' of model '{}' needs finite torque limits{} (has [{}, {}])",
+                                         j.name, model.name, squared ? "" : " on both sides of 0", j.tau_min, j.tau_max));
+    if (squared) {
+      w[r] = 1.0 / (L * L);
+    } else {
+      w[r] = 1.0 / j.tau_max;
+      (*lower)[r] = 1.0 / -j.tau_min;
+    }
+  }
+  return w;
+}
+
+/// weight · ∫ Σ_j w_j τ_j² dt with τ = JointTorqueTerm (Eq. 1) over the phase.
+void joint_torque_squares_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"joints", "normalize", "weights"});
+  const Model& model = c.require_model();
+  const PhaseInfo& ph = c.phase();
+  const std::vector<int> joints = c.joints(p["joints"]);
+  const VecX w = torque_weights(c, p, joints, true);
+  auto tau = std::make_shared<JointTorqueTerm>(model, joints);
+  c.body_inputs(ph, 0);  // reject a phase without the model's state before building anything
+  c.problem().add_integral_cost(c.name(), std::make_shared<ocp::SumOfSquaresTerm>(tau, w), ph.id,
+                                [&](int k) { return c.body_inputs(ph, k); }, c.weight());
+}
+
+/// weight · max over the window's nodes of the torques' fractions of their limits (epigraph over
+/// JointTorqueTerm outputs; with explicit weights: max_j |w_j τ_j|).
+void joint_torque_minmax_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"joints", "normalize", "weights", "initial_bound"});
+  const Model& model = c.require_model();
+  const PhaseInfo& ph = c.phase();
+  const std::vector<int> joints = c.joints(p["joints"]);
+  VecX lower;  // empty: the same weights on both sides
+  const VecX w = torque_weights(c, p, joints, false, &lower);
+  auto tau = std::make_shared<JointTorqueTerm>(model, joints);
+  std::vector<ocp::OcpProblem::EpigraphItem> items;
+  for (int k : c.nodes(ph, c.where(Where::all()))) items.push_back({c.name(), tau, c.body_inputs(ph, k), ph.id.index, k});
+  c.problem().add_minmax_epigraph(c.name(), items, w, c.weight(), initial_bound(c, p), lower);
+}
+
+// ------------------------------ ODEs ------------------------------
+
+/// ẋ = v sin θ, ẏ = −v cos θ, v̇ = g cos θ (θ from the downward vertical).
+OdeModel double_integrator_ode(const OdeContext& c) {
+  c.parameters({});
+  if (c.dimension < 1)
+    c.reader.fail(c.dimension_node.IsDefined() ? c.dimension_node : c.node,
+                  "dynamics double_integrator needs the phase's 'dimension: n' (or 'from_model: true')");
+  const int n = c.dimension;
+  OdeModel m;
+  m.ode = std::make_shared<ocp::DoubleIntegratorOde>(n);
+  m.nx = 2 * n;
+  m.nu = n;
+  if (c.from_model && c.model) {
+    for (const Joint& j : c.model->joints) m.x_names.push_back(j.name);
+    for (const Joint& j : c.model->joints) m.x_names.push_back(j.name + "_dot");
+    for (const Joint& j : c.model->joints) m.u_names.push_back(j.name);
+    m.body_state = true;
+  }
+  return m;
+}
+
+OdeModel brachistochrone_ode(const OdeContext& c) {
+  const YAML::Node p = c.parameters({"gravity"});
+  if (c.dimension_node.IsDefined())
+    c.reader.fail(c.dimension_node, "dynamics brachistochrone has a fixed size (x = (x, y, v), u = theta): remove "
+                                    "'dimension'/'from_model'");
+  double g = 9.81;
+  if (YamlReader::present(p["gravity"])) {
+    g = c.reader.number(p["gravity"], "brachistochrone gravity");
+    if (g <= 0.0) c.reader.fail(p["gravity"], fmt::format("brachistochrone gravity must be > 0, got {}", g));
+  }
+  OdeModel m;
+  m.ode = std::make_shared<ocp::BrachistochroneOde>(g);
+  m.nx = 3;
+  m.nu = 1;
+  m.x_names = {"x", "y", "v"};
+  m.u_names = {"theta"};
+  return m;
+}
+
+}  // namespace
+
+// ============================== registries ==============================
+
+void TermRegistry::add(const std::string& type, TermFactory factory, std::string summary) {
+  if (!entries_.emplace(type, std::make_pair(std::move(factory), std::move(summary))).second)
+    throw std::invalid_argument(fmt::format("term type '{}' is registered already", type));
+}
+
+const TermFactory* TermRegistry::find(const std::string& type) const {
+  const auto it = entries_.find(type);
+  return it == entries_.end() ? nullptr : &it->second.first;
+}
+
+std::vector<std::string> TermRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : entries_) out.push_back(k);
+  return out;
+}
+
+const std::string& TermRegistry::summary(const std::string& type) const { return entries_.at(type).second; }
+
+const TermRegistry& TermRegistry::builtin() {
+  static const TermRegistry r = [] {
+    TermRegistry t;
+    t.add("boundary", boundary_term, "channel = value, or within [lower, upper], at start, end or {tau: x}");
+    t.add("path_bounds", path_bounds_term, "lower <= channel <= upper on every node of a window");
+    t.add("integral_squares", integral_squares_term, "integral of sum_i w_i (c_i - r_i)^2 dt over the phase");
+    t.add("minmax", minmax_term, "min-max of |w o channel| over the window's nodes (epigraph)");
+    t.add("minimum_time", minimum_time_term, "the phase's (free) duration");
+    t.add("continuity", continuity_term, "channel at the end of phase = channel at the start of `to`");
+    t.add("periodicity", periodicity_term, "channel(end) - channel(start) = offset, except some components");
+    t.add("joint_torque_squares", joint_torque_squares_term, "integral of sum_j w_j tau_j^2 dt (Eq. 1 torques)");
+    t.add("joint_torque_minmax", joint_torque_minmax_term, "min-max of |w_j tau_j| over the window's nodes");
+    return t;
+  }();
+  return r;
+}
+
+YAML::Node OdeContext::parameters(const std::vector<std::string>& allowed) const {
+  if (node.IsScalar()) return YAML::Node(YAML::NodeType::Map);
+  std::vector<std::string> keys = allowed;
+  keys.push_back("type");
+  reader.allow_keys(node, keys, "dynamics");
+  return node;
+}
+
+void OdeRegistry::add(const std::string& name, OdeFactory factory) {
+  if (!entries_.emplace(name, std::move(factory)).second)
+    throw std::invalid_argument(fmt::format("ODE '{}' is registered already", name));
+}
+
+const OdeFactory* OdeRegistry::find(const std::string& name) const {
+  const auto it = entries_.find(name);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> OdeRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : entries_) out.push_back(k);
+  return out;
+}
+
+const OdeRegistry& OdeRegistry::builtin() {
+  static const OdeRegistry r = [] {
+    OdeRegistry o;
+    o.add("double_integrator", double_integrator_ode);
+    o.add("brachistochrone", brachistochrone_ode);
+    return o;
+  }();
+  return r;
+}
+
+}  // namespace predyn

@@ -1,0 +1,631 @@
+#include "problems/walking/walk.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <type_traits>
+
+#include "dynamics/forward_dynamics.hpp"
+#include "dynamics/lagrangian.hpp"
+#include "dynamics/contact_force_distribution.hpp"
+#include "dynamics/points.hpp"
+#include "dynamics/whole_body.hpp"
+#include "ocp/terms.hpp"
+#include "problems/common/forked_job.hpp"
+#include "solvers/forward_simulation.hpp"
+
+namespace predyn {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Appends rows to a samples × k matrix.
+void append_row(MatX& m, const VecX& row) {
+  m.conservativeResize(m.rows() + 1, row.size());
+  m.row(m.rows() - 1) = row.transpose();
+}
+
+/// Forces (in newtons) at normalized time τ, linear between the transcription's force samples: the
+/// nodes and the force_points evenly spaced inside each node interval.
+VecX forces_at(const WalkingStageProblem& st, const ocp::VecX& x, double tau) {
+  const int nc = static_cast<int>(st.contact_points.size());
+  VecX f = VecX::Zero(3 * nc);
+  if (st.forces.index < 0) return f;
+  const auto& p = *st.problem;
+  const int K = p.num_nodes(st.phase);
+  const int B = st.forces_between.index >= 0 ? st.force_points : 0;
+  const double s = std::clamp(tau, 0.0, 1.0) * (K - 1);
+  const int k = std::min(static_cast<int>(s), K - 2);
+  const double u = (s - k) * (B + 1);  // position on the interval's B + 1 sub-intervals
+  const int i = std::min(static_cast<int>(u), B);
+  const double a = u - i;
+  const int off = p.variable_offset(st.forces), m = 3 * nc;
+  auto sample = [&](int j) {  // j = 0: node k, 1..B: between samples, B + 1: node k + 1
+    if (j == 0) return VecX(x.segment(off + k * m, m));
+    if (j == B + 1) return VecX(x.segment(off + (k + 1) * m, m));
+    return VecX(x.segment(p.variable_offset(st.forces_between) + k * m * B + (j - 1) * m, m));
+  };
+  f = (1 - a) * sample(i) + a * sample(i + 1);
+  return f * st.force_scale;
+}
+
+/// q, q̇, q̈ of a stage at τ with pelvis_tx shifted.
+void state_at(const WalkingStageProblem& st, const ocp::VecX& x, double tau, int tx, double shift, VecX& q, VecX& qd,
+              VecX& qdd) {
+  const auto& p = *st.problem;
+  q = p.sample(st.phase, 0, tau, x);
+  qd = p.sample(st.phase, 1, tau, x);
+  qdd = p.sample(st.phase, 2, tau, x);
+  q[tx] += shift;
+}
+
+/// One stage of the composed motion as the replay reads it: the transcription, its solution, the
+/// forward shift of pelvis_tx and the stage's start time in the composed motion.
+struct StageSpline {
+  const WalkingStageProblem* stage = nullptr;
+  const ocp::VecX* x = nullptr;
+  double shift_x = 0.0, t0 = 0.0;
+};
+
+
+/// Forward-dynamics replay of a contact-mode motion: from each node's state, integrate
+/// M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized state there.
+/// τ and F are functions of time only (open loop), the transcription's own at every instant t:
+///   F(t) — the friction-pyramid forces of the points in contact inside the interval nearest to the
+///     linear interpolant F_lin(t) of the force samples that balance the virtual joints on the
+///     stage's B-spline motion at t (ContactForceDistribution). The transcription enforces that
+///     balance at its samples only; between them F_lin leaves up to ~100 N unbalanced. Where balance
+///     inside the pyramids is possible, F(t) achieves it and the spline motion solves the equations
+///     of motion exactly; where it is not, the remainder (max_unbalanced) is the motion's dynamic
+///     inconsistency between the samples and drives the replay away.
+///   τ(t) = Eq. 1 − Σ J_cᵀ F_c − τ_p on the spline at t, on the actuated joints (the muscles'
+///     share; zero on the virtual joints), plus the passive torques τ_p of the replayed state.
+/// Why both must be exact: with prescribed forces a loaded foot is an inverted pendulum about its
+/// ankle axes with a time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting
+/// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
+/// interval (measured: τ linear between the 10× samples with F = F_lin gave 4.9 rad, τ exact with
+/// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced, 0.1 rad where
+/// 1 N m did). The transcription keeps such forces available with its force samples, the margins
+/// of WalkingStageSpec::min_normal_force and a heel rocker that ends before the other foot's
+/// toe-off (GaitParameters::heel_rocker).
+ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
+                             const std::vector<StageSpline>& splines, double friction) {
+  const int n = model.nq, S = static_cast<int>(tr.time.size());
+  const int nc = static_cast<int>(tr.contact_points.size());
+  const int tx = model.joint_index("pelvis_tx");
+  ReplayReport out;
+  out.deviation = 0.0;
+  Data d(model), ds(model);
+  std::vector<ExternalPointForce> pushing;
+  std::vector<ContactForceDistribution::Contact> contacts;
+  for (int c : tr.contact_points) contacts.push_back({model.points[c].joint, model.points[c].position});
+  ContactForceDistribution balance(model, contacts, friction);
+  VecX f(3 * nc), f_lin(3 * nc);
+  VecX tau(n), qdd(n), qs(n), qds(n), qdds(n), ext(n);
+  // node intervals stage by stage: a stage's samples start on its first node (the junction sample
+  // repeats the previous stage's last one)
+  for (int i0 = 0, k = 0; i0 + spi < S; i0 += spi, ++k) {
+    if (tr.stage[i0 + 1] != tr.stage[i0]) {  // i0 is a stage's last node: the next stage starts at i0 + 1
+      i0 = i0 + 1 - spi;
+      k = -1;
+      continue;
+    }
+    const int i1 = i0 + spi;
+    const StageSpline& sp = splines.at(static_cast<size_t>(tr.stage[i0]));
+    const WalkingStageProblem& st = *sp.stage;
+    const double t0 = tr.time[i0], t1 = tr.time[i1];
+    // the points that carry force inside the stage's node interval k
+    assert(tr.stage[i1] == tr.stage[i0] && k + 1 < st.problem->num_nodes(st.phase));
+    std::vector<bool> loaded(nc);
+    for (int c = 0; c < nc; ++c) loaded[c] = st.in_contact[k][c] && st.in_contact[k + 1][c];
+    auto accel = [&](double tt, const VecX& q, const VecX& qd, VecX& qdd_out) {
+      const double s = std::clamp((tt - sp.t0) / st.duration, 0.0, 1.0);
+      state_at(st, *sp.x, s, tx, sp.shift_x, qs, qds, qdds);
+      f_lin = forces_at(st, *sp.x, s);
+      tau = inverse_dynamics(model, ds, qs, qds, qdds);
+      const ContactForceDistribution::Result bal = balance.solve(ds, tau, loaded, f_lin, f);
+      if (bal.unbalanced > out.max_unbalanced) {
+        out.max_unbalanced = bal.unbalanced;
+        out.unbalanced_worst = fmt::format("{} at t = {:.3f} s", model.joints[bal.worst_row].name, tt);
+      }
+      ext.setZero();
+      for (int c = 0; c < nc; ++c) {
+        const double change = (f - f_lin).segment<3>(3 * c).norm();
+        if (change > out.max_force_change) {
+          out.max_force_change = change;
+          out.force_change_worst = fmt::format("{} at t = {:.3f} s", model.points[tr.contact_points[c]].name, tt);
+        }
+        const NamedPoint& pt = model.points[tr.contact_points[c]];
+        add_external_force(model, ds, pt.joint, pt.position, f.segment<3>(3 * c), Vec3::Zero(), ext);
+      }
+      tau -= ext;
+      for (int j = 0; j < n; ++j)
+        if (!model.joints[j].actuated) tau[j] = 0.0;
+      // the muscles' share open loop; the passive torques act on the replayed state
+      for (const PassiveJointTorque& l : st.passive_torques)
+        tau[l.joint] += l.value(q[l.joint], qd[l.joint]) - l.value(qs[l.joint], qds[l.joint]);
+      pushing.clear();
+      for (int c = 0; c < nc; ++c) {
+        const NamedPoint& pt = model.points[tr.contact_points[c]];
+        pushing.push_back({pt.joint, pt.position, f.segment<3>(3 * c), Vec3::Zero()});
+      }
+      qdd_out = forward_dynamics(model, d, q, qd, tau, pushing, qdd);
+    };
+    const solvers::SimulationResult sim =
+        solvers::simulate(n, accel, tr.q.row(i0).transpose(), tr.qd.row(i0).transpose(), {t0, t1});
+    if (!sim.ok) {
+      out.status = sim.status;
+      out.deviation = kInf;
+      out.worst = fmt::format("integration failed in the interval from t = {:.3f} s", t0);
+      return out;
+    }
+    Eigen::Index worst_j = 0;
+    const double dev = (sim.q.row(sim.q.rows() - 1) - tr.q.row(i1)).cwiseAbs().maxCoeff(&worst_j);
+    if (dev > out.deviation) {
+      out.deviation = dev;
+      out.worst = fmt::format("{} at t = {:.3f} s", model.joints[worst_j].name, t0);
+    }
+  }
+  return out;
+}
+
+/// A stage's solve result as bytes, for the child process that solves the final stage while this
+/// one solves the initial stage (solve_walk). Same program on both ends: raw native layout.
+class Bytes {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    s_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void put(const std::string& v) {
+    put(v.size());
+    s_ += v;
+  }
+  void put(const VecX& v) {
+    put(static_cast<Eigen::Index>(v.size()));
+    s_.append(reinterpret_cast<const char*>(v.data()), sizeof(double) * v.size());
+  }
+  std::string take() { return std::move(s_); }
+
+ private:
+  std::string s_;
+};
+
+class BytesReader {
+ public:
+  explicit BytesReader(const std::string& s) : s_(s) {}
+  template <class T>
+  void get(T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    need(sizeof v);
+    std::memcpy(&v, s_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+  }
+  void get(std::string& v) {
+    size_t n = 0;
+    get(n);
+    need(n);
+    v.assign(s_, pos_, n);
+    pos_ += n;
+  }
+  void get(VecX& v) {
+    Eigen::Index n = 0;
+    get(n);
+    if (n < 0) throw std::runtime_error("stage result bytes: negative vector size");
+    need(sizeof(double) * static_cast<size_t>(n));
+    v.resize(n);
+    std::memcpy(v.data(), s_.data() + pos_, sizeof(double) * n);
+    pos_ += sizeof(double) * n;
+  }
+  bool done() const { return pos_ == s_.size(); }
+
+ private:
+  void need(size_t n) const {
+    if (n > s_.size() - pos_) throw std::runtime_error("stage result bytes: truncated");
+  }
+  const std::string& s_;
+  size_t pos_ = 0;
+};
+
+std::string stage_result_bytes(const SolvedStage& s) {
+  const solvers::SolveResult& r = s.result;
+  Bytes b;
+  b.put(r.status);
+  b.put(r.solver);
+  b.put(r.solver_status);
+  b.put(r.x);
+  b.put(r.constraint_multipliers);
+  b.put(r.bound_multipliers);
+  b.put(r.objective);
+  b.put(r.max_violation);
+  b.put(r.worst_constraint);
+  b.put(r.worst_constraint_name);
+  b.put(r.iterations);
+  b.put(r.wall_time);
+  b.put(r.counts);
+  b.put(s.warm_start_iterations);
+  b.put(s.warm_start_seconds);
+  return b.take();
+}
+
+/// The inverse of stage_result_bytes; the stage's problem is rebuilt by the caller.
+void read_stage_result(const std::string& bytes, SolvedStage& s) {
+  solvers::SolveResult& r = s.result;
+  BytesReader b(bytes);
+  b.get(r.status);
+  b.get(r.solver);
+  b.get(r.solver_status);
+  b.get(r.x);
+  b.get(r.constraint_multipliers);
+  b.get(r.bound_multipliers);
+  b.get(r.objective);
+  b.get(r.max_violation);
+  b.get(r.worst_constraint);
+  b.get(r.worst_constraint_name);
+  b.get(r.iterations);
+  b.get(r.wall_time);
+  b.get(r.counts);
+  b.get(s.warm_start_iterations);
+  b.get(s.warm_start_seconds);
+  if (!b.done()) throw std::runtime_error("stage result bytes: trailing data");
+}
+
+}  // namespace
+
+void append_stage_samples(const Model& model, const WalkingStageProblem& st, const ocp::VecX& x, double shift_x,
+                          double t0, int stage_index, int samples_per_interval, WalkingTrajectory& out) {
+  const int n = model.nq, tx = model.joint_index("pelvis_tx");
+  const int K = st.problem->num_nodes(st.phase);
+  const int S = (K - 1) * samples_per_interval + 1;
+  const int nc = static_cast<int>(st.contact_points.size());
+  Data d(model);
+  VecX q(n), qd(n), qdd(n), ext(n);
+  for (int i = 0; i < S; ++i) {
+    const double tau = static_cast<double>(i) / (S - 1);
+    state_at(st, x, tau, tx, shift_x, q, qd, qdd);
+    const VecX f = forces_at(st, x, tau);
+    const VecX& tau_id = inverse_dynamics(model, d, q, qd, qdd);
+    ext.setZero();
+    for (int c = 0; c < nc; ++c) {
+      const NamedPoint& pt = model.points[st.contact_points[c]];
+      add_external_force(model, d, pt.joint, pt.position, f.segment<3>(3 * c), Vec3::Zero(), ext);
+    }
+    out.time.push_back(t0 + tau * st.duration);
+    out.stage.push_back(stage_index);
+    append_row(out.q, q);
+    append_row(out.qd, qd);
+    append_row(out.qdd, qdd);
+    VecX muscles = tau_id - ext;
+    for (const PassiveJointTorque& l : st.passive_torques) muscles[l.joint] -= l.value(q[l.joint], qd[l.joint]);
+    append_row(out.tau, muscles);
+    append_row(out.force, f);
+    // scheduled contact: a sample on a node takes the node's flag; between nodes a point is in
+    // contact only when both neighbouring nodes have it (switches happen on nodes)
+    const double sk = tau * (K - 1);
+    const int k0 = std::min(static_cast<int>(std::floor(sk + 1e-9)), K - 1);
+    const bool on_node = std::abs(sk - std::round(sk)) < 1e-9;
+    const int k1 = on_node ? k0 : std::min(k0 + 1, K - 1);
+    VecX flags(nc), flexed(nc);
+    for (int c = 0; c < nc; ++c) {
+      flags[c] = st.in_contact[k0][c] && st.in_contact[k1][c] ? 1.0 : 0.0;
+      flexed[c] = st.toe_flexed[k0][c] || st.toe_flexed[k1][c] ? 1.0 : 0.0;
+    }
+    append_row(out.in_contact, flags);
+    append_row(out.toe_flexed, flexed);
+    const Eigen::Vector2d z = zmp(model, d);
+    VecX zr(2);
+    zr << z.x(), z.y();  // (VecX(z) draws a false -Warray-bounds from g++ 12's inlined AVX copy)
+    append_row(out.zmp, zr);
+    append_row(out.com, VecX(d.e_total.head<3>() / d.e_total[3]));
+  }
+  out.contact_points = st.contact_points;
+}
+
+SolvedStage solve_walking_stage(const Model& model, const std::string& name, WalkingStageSpec spec,
+                                const solvers::SolverOptions& options) {
+  const int n = model.nq;
+  SolvedStage s;
+  s.name = name;
+  // Continuation from a standing guess: first the kinematic problem (the smoothest motion meeting
+  // the foot constraints), then the requested mode from its motion. Measured: from the standing
+  // guess itself neither dynamic mode converged in 500 iterations; from the kinematic motion both
+  // take 30-50.
+  std::vector<WalkingMode> chain;
+  if (spec.initial_control_points.size() == 0) chain.push_back(WalkingMode::Kinematic);
+  auto mode_name = [](WalkingMode m) {
+    return m == WalkingMode::Kinematic ? "kinematic warm start" : m == WalkingMode::Seed ? "seed mode" : "contact mode";
+  };
+  for (WalkingMode m : chain) {
+    WalkingStageSpec warm = spec;
+    warm.mode = m;
+    if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(m));
+    WalkingStageProblem sp = build_walking_stage(model, warm);
+    // the kinematic warm start with the exact Hessian whatever the caller's choice, so that an
+    // L-BFGS solve is compared from the same start (with L-BFGS the warm start itself did not
+    // converge in 500 iterations)
+    solvers::SolverOptions warm_options = options;
+    if (m == WalkingMode::Kinematic) warm_options.hessian = solvers::HessianMode::Exact;
+    const solvers::SolveResult r = solvers::solve(*sp.problem, warm_options);
+    s.warm_start_iterations += r.iterations;
+    s.warm_start_seconds += r.wall_time;
+    spec.initial_control_points = r.x.segment(sp.problem->variable_offset(sp.problem->trajectory_variable(sp.phase)),
+                                              spec.control_points * n);
+  }
+  if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(spec.mode));
+  s.stage = build_walking_stage(model, spec);
+  s.result = solvers::solve(*s.stage.problem, options);
+  return s;
+}
+
+std::vector<PerturbedSolve> solve_from_perturbed_guesses(const Model& model, const WalkingStageSpec& spec,
+                                                         const solvers::SolverOptions& options, int count,
+                                                         double amplitude, unsigned seed) {
+  WalkingStageSpec kin = spec;
+  kin.mode = WalkingMode::Kinematic;
+  kin.initial_control_points = VecX();
+  const WalkingStageProblem standing = build_walking_stage(model, kin);
+  const ocp::OcpProblem& sp = *standing.problem;
+  VecX x0(sp.num_variables());
+  sp.initial_guess(x0);
+  const int off = sp.variable_offset(sp.trajectory_variable(standing.phase));
+  const VecX guess = x0.segment(off, spec.control_points * model.nq);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  std::vector<PerturbedSolve> out;
+  for (int trial = 0; trial < count; ++trial) {
+    kin.initial_control_points = guess + VecX::NullaryExpr(guess.size(), [&] { return u(rng); });
+    const WalkingStageProblem warm = build_walking_stage(model, kin);
+    PerturbedSolve t;
+    t.kinematic = solvers::solve(*warm.problem, options);
+    WalkingStageSpec s = spec;
+    s.initial_control_points = t.kinematic.x.segment(off, guess.size());
+    t.stage = solve_walking_stage(model, "normal", s, options);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+namespace {
+constexpr double kComposeTolerance = 1e-12;  // relative: D exactly at an end of a range composes
+
+std::optional<WalkComposition> try_compose_walk(double D, double L) {
+  // the smallest n with D ≤ (2.25 + 2n) L; then s₁ = D − L − 2 L n must be ≥ 0.25 L
+  const double tol = kComposeTolerance * std::max(1.0, D);
+  const int n = std::max(0, static_cast<int>(std::ceil((D - 2.25 * L - tol) / (2 * L))));
+  const double s1 = D - L - 2 * L * n;
+  if (!(s1 >= 0.25 * L - tol && s1 <= 1.25 * L + tol)) return std::nullopt;
+  return WalkComposition{n, s1};
+}
+}  // namespace
+
+WalkComposition compose_walk(double D, double L) {
+  if (!(D > 0.0 && L > 0.0))
+    throw std::invalid_argument(fmt::format("walk: distance and step length must be positive, got {} m and {} m", D, L));
+  if (const std::optional<WalkComposition> c = try_compose_walk(D, L)) return *c;
+  // Composable with steps L: D ∈ [(1.25 + 2n) L, (2.25 + 2n) L], n = 0, 1, … With n strides, D is
+  // composable for step lengths in [D / (2.25 + 2n), D / (1.25 + 2n)]: suggest the end nearest to L
+  // of those ranges, rounded to 3 decimals towards the inside (and checked).
+  double best = 0.0;
+  const int max_n = static_cast<int>(D / (2.5 * L)) + 2;
+  for (int m = 0; m <= max_n; ++m) {
+    const double lo = std::ceil(1000.0 * D / (2.25 + 2 * m)) / 1000.0, hi = std::floor(1000.0 * D / (1.25 + 2 * m)) / 1000.0;
+    for (double cand : {lo, hi})
+      if (cand > 0.0 && try_compose_walk(D, cand) && (best == 0.0 || std::abs(cand - L) < std::abs(best - L)))
+        best = cand;
+  }
+  const std::string suggestion =
+      best > 0.0 ? fmt::format("; --step-length {:.3f} composes {} m", best, D) : std::string();
+  if (D < 1.25 * L)
+    throw std::invalid_argument(fmt::format(
+        "walk: a distance of {} m is shorter than the shortest walk with {} m steps, {:.3f} m (a first step of a "
+        "quarter step, one step and the feet joining){}",
+        D, L, std::ceil(1000.0 * 1.25 * L) / 1000.0, suggestion));
+  // D lies between (2.25 + 2n) L and (3.25 + 2n) L
+  const int n = static_cast<int>(std::floor((D - 2.25 * L) / (2 * L)));
+  const double below = (2.25 + 2 * n) * L, above = below + L;
+  throw std::invalid_argument(fmt::format(
+      "walk: a distance of {} m cannot be composed from steps of {} m: the nearest distances that can are {:.3f} m "
+      "and {:.3f} m (a first step of a quarter to 1.25 steps, one step, whole strides and the feet joining){}",
+      D, L, std::floor(1000.0 * below) / 1000.0, std::ceil(1000.0 * above) / 1000.0, suggestion));
+}
+
+WalkResult solve_walk(const Model& model, const WalkRequest& req) {
+  const GaitParameters& g = req.normal.gait;
+  const double L = g.step_length, D = req.distance;
+  const int n = model.nq;
+  const int tx = model.joint_index("pelvis_tx");
+  if (tx < 0) throw std::invalid_argument(fmt::format("walking needs joint 'pelvis_tx' in model '{}'", model.name));
+  const WalkComposition composition = compose_walk(D, L);
+  const int nrep = composition.normal_repeats;
+  const double s1 = composition.first_step;
+
+  WalkResult out;
+  out.normal_repeats = nrep;
+  out.first_step = s1;
+  auto solve_stage = [&](const std::string& name, const WalkingStageSpec& spec, const solvers::SolverOptions& options) {
+    return solve_walking_stage(model, name, spec, options);
+  };
+  // the initial and final stages take their own transcription but the normal stage's gait and mode
+  auto stage_spec = [&](const std::optional<WalkingStageSpec>& own) {
+    WalkingStageSpec s = own ? *own : req.normal;
+    s.gait = req.normal.gait;
+    s.mode = req.normal.mode;
+    s.normalize_torques = req.normal.normalize_torques;
+    s.passive_torques = req.normal.passive_torques;
+    return s;
+  };
+
+  // 1. the normal stride (right heel strike at x = 0 ... at 2L), solved once
+  WalkingStageSpec normal = req.normal;
+  normal.stage = WalkingStage::Normal;
+  normal.start_x = 0.0;
+  SolvedStage sn = solve_stage("normal", normal, req.solver);
+  const auto& pn = *sn.stage.problem;
+  VecX q0(n), qd0(n), qdd0(n), q1(n), qd1(n), qdd1(n);
+  state_at(sn.stage, sn.result.x, 0.0, tx, 0.0, q0, qd0, qdd0);
+  state_at(sn.stage, sn.result.x, 1.0, tx, 0.0, q1, qd1, qdd1);
+  (void)pn;
+
+  // 2. initial: standing at 0 → the normal stride's start with the right heel at s₁ + L
+  WalkingStageSpec initial = stage_spec(req.initial);
+  initial.stage = WalkingStage::Initial;
+  initial.start_x = 0.0;
+  initial.first_step = s1;
+  initial.initial_control_points = VecX();
+  const double x_normal = s1 + L;
+  initial.boundary_state.resize(2 * n);
+  initial.boundary_state << q0, qd0;
+  initial.boundary_state[tx] += x_normal;
+
+  // 3. final: from the last stride's end (right heel at x_final) to standing at x_final
+  const double x_final = x_normal + 2 * L * nrep;
+  WalkingStageSpec fin = stage_spec(req.final);
+  fin.stage = WalkingStage::Final;
+  fin.start_x = x_final;
+  fin.initial_control_points = VecX();
+  fin.boundary_state.resize(2 * n);
+  fin.boundary_state << q1, qd1;
+  fin.boundary_state[tx] += x_final - 2 * L;
+  const solvers::SolverOptions& final_options = req.final_solver.value_or(req.solver);
+
+  // 2 and 3 depend on the normal stride only: the final stage is solved in a child process while
+  // this one solves the initial stage (forked_job.hpp says why not a thread). Its progress lines
+  // are printed after the initial stage's. Should the child fail in any way, the final stage is
+  // solved here, which reproduces a genuine error where it is reported.
+  SolvedStage si, sf;
+  std::optional<ForkedJob> final_job;
+  if (req.parallel_stages)
+    final_job.emplace([&] { return stage_result_bytes(solve_stage("final", fin, final_options)); });
+  si = solve_stage("initial", initial, req.initial_solver.value_or(req.solver));
+  if (final_job) {
+    // the child's two solves are bounded by the wall-time limit each (solver.hpp): past twice that
+    // and a minute, it is taken to hang, killed, and the stage solved here
+    std::optional<std::string> bytes = final_job->wait(2.0 * final_options.max_wall_time + 60.0);
+    if (bytes) {
+      try {
+        sf.name = "final";
+        sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
+        read_stage_result(*bytes, sf);
+        out.final_stage_in_child = true;
+      } catch (const std::exception& e) {
+        bytes.reset();
+        final_job->set_failure(std::string("its result could not be read: ") + e.what());
+      }
+    }
+    if (bytes && !final_options.quiet)
+      std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
+    std::fputs(final_job->captured_stderr().c_str(), stderr);
+  }
+  if (!out.final_stage_in_child) {
+    if (final_job)
+      std::fprintf(stderr, "final stage: %s; solving it in this process\n", final_job->failure().c_str());
+    sf = solve_stage("final", fin, final_options);
+  }
+  sn.shift_x = x_normal;
+  sf.shift_x = 0.0;
+
+  // 4. compose: initial, n × normal (shifted by 2L each), final
+  WalkingTrajectory& tr = out.trajectory;
+  tr.model = &model;
+  tr.mode = req.normal.mode == WalkingMode::Seed ? "seed" : "contact";
+  tr.step_length = L;
+  tr.speed = g.speed;
+  const int spi = req.samples_per_interval;
+  // the stages in order, as the samples and the replay read them
+  std::vector<StageSpline> splines;
+  double t = 0.0;
+  auto compose = [&](const SolvedStage& s, double shift) {
+    append_stage_samples(model, s.stage, s.result.x, shift, t, static_cast<int>(splines.size()), spi, tr);
+    splines.push_back({&s.stage, &s.result.x, shift, t});
+    t += s.stage.duration;
+  };
+  compose(si, 0.0);
+  for (int r = 0; r < nrep; ++r) compose(sn, x_normal + 2 * L * r);
+  compose(sf, 0.0);
+
+  // 5. verification
+  WalkVerification& v = out.verification;
+  for (const SolvedStage* s : {&si, &sn, &sf})
+    if (s->result.max_violation >= v.max_node_violation) {
+      v.max_node_violation = s->result.max_violation;
+      v.worst_node_constraint = s->name + ": " + s->result.worst_constraint_name;
+    }
+  Data d(model);
+  const int S = static_cast<int>(tr.time.size());
+  std::vector<Vec3> anchor(tr.contact_points.size(), Vec3::Zero());
+  std::vector<bool> was_in_contact(tr.contact_points.size(), false);
+  for (int i = 0; i < S; ++i) {
+    const VecX q = tr.q.row(i).transpose();
+    forward_kinematics(model, d, q);
+    for (int j = 0; j < n; ++j) {
+      const Joint& jt = model.joints[j];
+      if (!jt.actuated) continue;
+      v.max_joint_limit_violation = std::max({v.max_joint_limit_violation, jt.q_min - q[j], q[j] - jt.q_max});
+    }
+    std::vector<Eigen::Vector2d> support;
+    for (size_t c = 0; c < tr.contact_points.size(); ++c) {
+      const NamedPoint& pt = model.points[tr.contact_points[c]];
+      const Vec3 w = point_position(d, pt.joint, pt.position);
+      // flexed toes (forefoot rocker) are not checked against the floor: they lie flat on it where
+      // the toe was when the foot was flat (their anchor), which is the support they give
+      const bool flexed = tr.toe_flexed(i, c) > 0.5;
+      const bool contact = tr.in_contact(i, c) > 0.5;
+      // a new worst value of a check, and where and when it happened
+      auto record = [&](double value, double& worst, std::string& where, const char* note = "") {
+        if (value <= worst) return;
+        worst = value;
+        where = fmt::format("{} at t = {:.3f} s{}", pt.name, tr.time[i], note);
+      };
+      if (!flexed) record(-w.z(), v.max_penetration, v.penetration_worst, contact ? " (in contact)" : "");
+      if (contact && !flexed) {
+        if (was_in_contact[c]) record((w - anchor[c]).head<2>().norm(), v.max_stance_slip, v.stance_slip_worst);
+        record(w.z(), v.max_contact_lift, v.contact_lift_worst);
+      }
+      if (contact && !was_in_contact[c]) anchor[c] = w;
+      was_in_contact[c] = contact;
+      if (contact) support.emplace_back(flexed ? anchor[c].x() : w.x(), flexed ? anchor[c].y() : w.y());
+    }
+    if (req.normal.mode == WalkingMode::Seed && support.size() >= 3) {
+      MatX H;
+      VecX c;
+      ocp::convex_hull_halfplanes(support, H, c);
+      const VecX outside = H * tr.zmp.row(i).transpose() - c;
+      if (outside.maxCoeff() > v.max_zmp_outside) {
+        v.max_zmp_outside = outside.maxCoeff();
+        inverse_dynamics(model, d, q, VecX(tr.qd.row(i).transpose()), VecX(tr.qdd.row(i).transpose()));
+        v.zmp_worst = fmt::format("t = {:.3f} s, ZMP ({:.3f}, {:.3f}) m, vertical force {:.2f} body weights", tr.time[i],
+                                  tr.zmp(i, 0), tr.zmp(i, 1),
+                                  zmp_moments(model, d)[2] / (model.total_mass * std::abs(model.gravity[2])));
+      }
+    }
+  }
+  // junctions: the last sample of a stage and the first of the next are the same instant
+  for (int i = 1; i < S; ++i)
+    if (tr.stage[i] != tr.stage[i - 1]) {
+      v.max_junction_jump_q = std::max(v.max_junction_jump_q, (tr.q.row(i) - tr.q.row(i - 1)).cwiseAbs().maxCoeff());
+      v.max_junction_jump_qd = std::max(v.max_junction_jump_qd, (tr.qd.row(i) - tr.qd.row(i - 1)).cwiseAbs().maxCoeff());
+    }
+
+  // forward-dynamics replays (contact mode)
+  if (req.normal.mode == WalkingMode::Contact) {
+    v.replay = replay_node_intervals(model, tr, spi, splines, g.friction);
+  }
+
+  out.success = solvers::succeeded(si.result.status) && solvers::succeeded(sn.result.status) &&
+                solvers::succeeded(sf.result.status);
+  out.stages.push_back(std::move(si));
+  out.stages.push_back(std::move(sn));
+  out.stages.push_back(std::move(sf));
+  return out;
+}
+
+}  // namespace predyn

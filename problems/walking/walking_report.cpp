@@ -1,0 +1,740 @@
+#include "problems/walking/walking_report.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <array>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+
+#include "dynamics/lagrangian.hpp"
+#include "dynamics/points.hpp"
+#include "problems/common/atomic_file.hpp"
+#include "problems/common/motion_csv.hpp"
+
+namespace predyn {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kTimeEps = 1e-9;  // s: event times equal within this are the same instant
+constexpr int kRight = 0, kLeft = 1;
+constexpr std::array<const char*, 2> kSide = {"right", "left"};
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("walking trajectory: " + what); }
+
+void check_shape(const MatX& m, Eigen::Index rows, Eigen::Index cols, const char* name) {
+  if (m.rows() != rows || m.cols() != cols)
+    bad(fmt::format("{} is {}x{}, expected {}x{}", name, m.rows(), m.cols(), rows, cols));
+}
+
+/// Every array must describe the same samples; the force matrix may be empty (no forces).
+void check_trajectory(const WalkingTrajectory& w) {
+  if (w.model == nullptr) bad("no model");
+  const Model& m = *w.model;
+  const auto N = static_cast<Eigen::Index>(w.time.size());
+  if (N < 1) bad("no samples");
+  if (static_cast<Eigen::Index>(w.stage.size()) != N) bad(fmt::format("{} stage entries for {} samples", w.stage.size(), N));
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (!std::isfinite(w.time[i])) bad(fmt::format("time of sample {} is not finite", i));
+    if (i > 0 && w.time[i] < w.time[i - 1]) bad(fmt::format("time decreases at sample {}", i));
+  }
+  check_shape(w.q, N, m.nq, "q");
+  check_shape(w.qd, N, m.nq, "qd");
+  check_shape(w.qdd, N, m.nq, "qdd");
+  check_shape(w.tau, N, m.nq, "tau");
+  const auto nc = static_cast<Eigen::Index>(w.contact_points.size());
+  for (int p : w.contact_points)
+    if (p < 0 || p >= static_cast<int>(m.points.size())) bad(fmt::format("contact point index {} is not a model point", p));
+  if (w.force.size() != 0) check_shape(w.force, N, 3 * nc, "force");
+  check_shape(w.in_contact, N, nc, "in_contact");
+  check_shape(w.zmp, N, 2, "zmp");
+  check_shape(w.com, N, 3, "com");
+}
+
+double body_weight(const Model& m) { return m.total_mass * m.gravity.head<3>().norm(); }
+
+/// 0 right, 1 left, −1 neither (by the point's name, as the model files name their foot points).
+int side_of_point(const Model& m, int p) {
+  const std::string& n = m.points[p].name;
+  if (n.rfind("right_", 0) == 0) return kRight;
+  if (n.rfind("left_", 0) == 0) return kLeft;
+  return -1;
+}
+
+/// Σ F_z of each foot's contact points, N (zeros without forces).
+std::array<VecX, 2> foot_vertical_forces(const WalkingTrajectory& w) {
+  const auto N = static_cast<Eigen::Index>(w.time.size());
+  std::array<VecX, 2> f = {VecX::Zero(N), VecX::Zero(N)};
+  if (w.force.size() == 0) return f;
+  for (std::size_t c = 0; c < w.contact_points.size(); ++c) {
+    const int s = side_of_point(*w.model, w.contact_points[c]);
+    if (s >= 0) f[s] += w.force.col(3 * static_cast<Eigen::Index>(c) + 2);
+  }
+  return f;
+}
+
+// ---- positions by forward kinematics ----
+
+/// A body location followed over the samples: point `local` of joint frame `joint`, or (centre) the
+/// point the joint turns about / slides along, the origin of A_parent · F_joint.
+struct Tracked {
+  std::string name;
+  int joint = -1;
+  Vec3 local = Vec3::Zero();
+  bool centre = false;
+};
+
+std::vector<Tracked> tracked_locations(const Model& m, const std::vector<int>& contact_points) {
+  std::vector<Tracked> out;
+  const int hip = m.joint_index("right_hip_flexion");
+  if (hip >= 0 && m.joints[hip].parent >= 0) {
+    const int pelvis = m.joints[hip].parent;
+    out.push_back({"pelvis", pelvis, Vec3::Zero(), false});
+    if (m.joints[pelvis].has_segment) out.push_back({"trunk", pelvis, m.joints[pelvis].segment.com, false});
+  }
+  for (const char* side : kSide)
+    for (auto [label, joint] : std::array<std::pair<const char*, const char*>, 3>{
+             {{"hip", "hip_flexion"}, {"knee", "knee_flexion"}, {"ankle", "ankle_dorsiflexion"}}}) {
+      const int j = m.joint_index(fmt::format("{}_{}", side, joint));
+      if (j >= 0) out.push_back({fmt::format("{}_{}", side, label), j, Vec3::Zero(), true});
+    }
+  for (int p : contact_points) out.push_back({m.points[p].name, m.points[p].joint, m.points[p].position, false});
+  return out;
+}
+
+Vec3 tracked_position(const Model& m, const Data& d, const Tracked& t) {
+  if (!t.centre) return point_position(d, t.joint, t.local);
+  const int p = m.joints[t.joint].parent;
+  const Mat4 base = (p >= 0 ? d.A[p] : Mat4::Identity()) * m.joints[t.joint].origin;
+  return base.block<3, 1>(0, 3);
+}
+
+/// Positions of `items` (samples × 3·items) and, when asked, m (c̈_z − g_z) per sample.
+MatX track(const WalkingTrajectory& w, const std::vector<Tracked>& items, VecX* vertical_force_from_com) {
+  const Model& m = *w.model;
+  const auto N = static_cast<Eigen::Index>(w.time.size());
+  MatX pos(N, 3 * static_cast<Eigen::Index>(items.size()));
+  if (vertical_force_from_com) vertical_force_from_com->resize(N);
+  Data d(m);
+  VecX q(m.nq), qd(m.nq), qdd(m.nq);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    q = w.q.row(i).transpose();
+    if (vertical_force_from_com) {
+      // the Lagrangian pass leaves m c̈ in the last row of the whole-body sum G (whole_body.hpp)
+      qd = w.qd.row(i).transpose();
+      qdd = w.qdd.row(i).transpose();
+      inverse_dynamics(m, d, q, qd, qdd);
+      (*vertical_force_from_com)[i] = d.G_total(3, 2) - m.total_mass * m.gravity[2];
+    } else {
+      forward_kinematics(m, d, q);
+    }
+    for (std::size_t k = 0; k < items.size(); ++k)
+      pos.block<1, 3>(i, 3 * static_cast<Eigen::Index>(k)) = tracked_position(m, d, items[k]).transpose();
+  }
+  return pos;
+}
+
+// ---- gait events ----
+
+/// The samples analysed: the trajectory itself, or for a periodic stride three copies of it (the
+/// previous, this and the next period, junction samples once) so that events at the ends are seen.
+struct Timeline {
+  std::vector<int> src;    ///< trajectory sample
+  std::vector<int> shift;  ///< period offset (−1, 0, +1)
+  std::vector<double> t;
+  std::array<std::vector<char>, 2> stance;
+  int size() const { return static_cast<int>(t.size()); }
+};
+
+/// A maximal run of stance samples [first, last] of one foot.
+struct Stance {
+  int side = 0, first = 0, last = 0;
+  bool open_start = false, open_end = false;  ///< touches the ends of the timeline: heel strike / toe-off unknown
+};
+
+std::vector<Stance> stances(const Timeline& tl) {
+  std::vector<Stance> out;
+  const int n = tl.size();
+  for (int s = 0; s < 2; ++s)
+    for (int i = 0; i < n;) {
+      if (!tl.stance[s][i]) {
+        ++i;
+        continue;
+      }
+      int j = i;
+      while (j + 1 < n && tl.stance[s][j + 1]) ++j;
+      out.push_back({s, i, j, i == 0, j == n - 1});
+      i = j + 1;
+    }
+  std::sort(out.begin(), out.end(), [](const Stance& a, const Stance& b) { return a.first < b.first; });
+  return out;
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+/// Mean of the sides that have a value.
+double mean_of_sides(double r, double l) {
+  if (std::isnan(r)) return l;
+  if (std::isnan(l)) return r;
+  return 0.5 * (r + l);
+}
+
+GaitMeasure measure(const char* key, const char* label, const char* unit, int decimals, double reference,
+                    const char* note, double ref_min = kNaN, double ref_max = kNaN) {
+  GaitMeasure m;
+  m.key = key;
+  m.label = label;
+  m.unit = unit;
+  m.decimals = decimals;
+  m.reference = reference;
+  m.reference_min = ref_min;
+  m.reference_max = ref_max;
+  m.reference_note = note;
+  return m;
+}
+
+void set_sides(GaitMeasure& m, const std::vector<double>& right, const std::vector<double>& left) {
+  m.right = mean(right);
+  m.left = mean(left);
+  m.value = mean_of_sides(m.right, m.left);
+}
+
+/// How far the last sample is from repeating the first (q but the forward translation, and q̇);
+/// nullopt when it cannot be a stride (several stages, other contact state, no time span).
+std::optional<std::pair<double, double>> periodicity_mismatch(const WalkingTrajectory& w) {
+  const Eigen::Index N = w.q.rows();
+  if (N < 3 || !(w.time.back() > w.time.front())) return std::nullopt;
+  if (std::any_of(w.stage.begin(), w.stage.end(), [&](int s) { return s != w.stage.front(); })) return std::nullopt;
+  if (w.in_contact.cols() > 0 && (w.in_contact.row(0) - w.in_contact.row(N - 1)).cwiseAbs().maxCoeff() > 0.5)
+    return std::nullopt;
+  const int tx = w.model->joint_index("pelvis_tx");
+  double dq = 0.0, dqd = 0.0;
+  for (int j = 0; j < w.model->nq; ++j) {
+    if (j != tx) dq = std::max(dq, std::abs(w.q(N - 1, j) - w.q(0, j)));
+    dqd = std::max(dqd, std::abs(w.qd(N - 1, j) - w.qd(0, j)));
+  }
+  return std::pair{dq, dqd};
+}
+
+}  // namespace
+
+std::vector<const GaitMeasure*> GaitSummary::measures() const {
+  return {&speed,          &step_length,        &cadence,
+          &stride_time,    &stance,             &double_support,
+          &knee_flexion_swing, &knee_flexion_loading, &hip_flexion_range,
+          &ankle_range,    &vertical_grf_peak,  &vertical_force_from_com_peak};
+}
+
+GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions& options) {
+  check_trajectory(w);
+  const Model& model = *w.model;
+  const int N = static_cast<int>(w.time.size());
+  GaitSummary g;
+  g.model = model.name;
+  g.mode = w.mode;
+  g.body_weight = body_weight(model);
+  g.requested_speed = w.speed;
+  g.requested_step_length = w.step_length;
+  g.stages = options.stages;
+
+  // Healthy adults walking at ~1.2 m/s: stance, double support, knee peaks and hip range from
+  // Perry & Burnfield (2010), the vertical GRF peak from Winter (2009); each note names its source.
+  const char* issue = "healthy adults at ~1.2 m/s (Perry & Burnfield 2010)";
+  g.speed = measure("speed", "speed", "m/s", 3, 1.2, issue);
+  g.step_length = measure("step_length", "step length", "m", 3, 0.65,
+                          "typical adult step at ~1.2 m/s (1.2 m/s at ~110 steps/min)");
+  g.cadence = measure("cadence", "cadence", "steps/min", 1, 110.0,
+                      "typical adult cadence at ~1.2 m/s (Perry & Burnfield 2010: ~113 steps/min at free speed)");
+  g.stride_time = measure("stride_time", "gait cycle (stride) time", "s", 3, 120.0 / 110.0, "2 steps at ~110 steps/min");
+  g.stance = measure("stance", "stance", "% cycle", 1, 60.0, issue);
+  g.double_support = measure("double_support", "double support, each of the two", "% cycle", 1, 10.0, issue);
+  g.knee_flexion_swing = measure("knee_flexion_swing", "peak knee flexion in swing", "deg", 1, 60.0, issue);
+  g.knee_flexion_loading =
+      measure("knee_flexion_loading", "peak knee flexion in loading response", "deg", 1, 17.5, issue, 15.0, 20.0);
+  g.hip_flexion_range = measure("hip_flexion_range", "hip flexion range", "deg", 1, 40.0, issue);
+  g.ankle_range = measure("ankle_range", "ankle dorsi/plantarflexion range", "deg", 1, 30.0,
+                          "typical sagittal ankle excursion, ~10 deg dorsiflexion to ~20 deg plantarflexion "
+                          "(Perry & Burnfield 2010)");
+  g.vertical_grf_peak = measure("vertical_grf_peak", "peak vertical GRF per foot", "BW", 3, 1.1,
+                                "healthy adults at ~1.2 m/s: two peaks of ~1.1 body weights (Winter 2009)");
+  g.vertical_force_from_com_peak =
+      measure("vertical_force_from_com_peak", "peak total vertical force from CoM acceleration", "BW", 3, 1.1,
+              "the per-foot GRF peak: healthy peaks fall in single support, where the total is one foot's");
+
+  // ---- which samples, periodic or not ----
+  bool periodic = options.periodic == GaitSummaryOptions::Periodic::Yes;
+  if (options.periodic == GaitSummaryOptions::Periodic::Auto && options.stages.empty()) {
+    // A stage from standing or to standing differs in q̇ by the walking speed; a stride solved to
+    // any useful tolerance repeats within a fraction of a degree. Say so when it is not tight.
+    if (const auto m = periodicity_mismatch(w); m && m->first <= 1e-2 && m->second <= 1e-1) {
+      periodic = true;
+      if (m->first > 1e-5 || m->second > 1e-3)
+        g.notes.push_back(fmt::format("analysed as a periodic stride although its end differs from its start by up to "
+                                      "{:.2g} in q and {:.2g} in qd (rad, m, per s)",
+                                      m->first, m->second));
+    }
+  }
+  if (periodic && (N < 3 || !(w.time.back() > w.time.front()))) bad("a periodic stride needs at least 3 samples spanning time");
+  g.periodic = periodic;
+  const double t0 = w.time.front(), period = w.time.back() - w.time.front();
+  double lo = t0, hi = w.time.back();
+  if (!options.stages.empty()) {
+    bool any = false;
+    for (int i = 0; i < N; ++i)
+      if (std::find(options.stages.begin(), options.stages.end(), w.stage[i]) != options.stages.end()) {
+        lo = any ? std::min(lo, w.time[i]) : w.time[i];
+        hi = any ? std::max(hi, w.time[i]) : w.time[i];
+        any = true;
+      }
+    if (!any) bad(fmt::format("none of the stages [{}] is in the trajectory", fmt::join(options.stages, ", ")));
+  }
+  g.t_begin = lo;
+  g.t_end = hi;
+  // periodic: every event once, by its start in [t0, t0 + period); otherwise inside [lo, hi]
+  auto starts_in = [&](double a) {
+    return periodic ? a >= t0 - kTimeEps && a < t0 + period - kTimeEps : a >= lo - kTimeEps && a <= hi + kTimeEps;
+  };
+  auto spans_in = [&](double a, double b) { return periodic ? starts_in(a) : starts_in(a) && b <= hi + kTimeEps; };
+  auto sample_in = [&](int i) { return periodic || (w.time[i] >= lo - kTimeEps && w.time[i] <= hi + kTimeEps); };
+
+  Timeline tl;
+  auto add = [&](int i, int shift) {
+    tl.src.push_back(i);
+    tl.shift.push_back(shift);
+    tl.t.push_back(w.time[i] + shift * period);
+  };
+  if (periodic) {
+    for (int i = 0; i + 1 < N; ++i) add(i, -1);
+    for (int i = 0; i < N; ++i) add(i, 0);
+    for (int i = 1; i < N; ++i) add(i, 1);
+  } else {
+    for (int i = 0; i < N; ++i) add(i, 0);
+  }
+  std::array<bool, 2> has_foot = {false, false};
+  for (std::size_t c = 0; c < w.contact_points.size(); ++c) {
+    const int s = side_of_point(model, w.contact_points[c]);
+    if (s >= 0) has_foot[s] = true;
+  }
+  for (int s = 0; s < 2; ++s) {
+    tl.stance[s].assign(tl.t.size(), 0);
+    for (int e = 0; e < tl.size(); ++e)
+      for (std::size_t c = 0; c < w.contact_points.size(); ++c)
+        if (side_of_point(model, w.contact_points[c]) == s && w.in_contact(tl.src[e], static_cast<Eigen::Index>(c)) > 0.5)
+          tl.stance[s][e] = 1;
+  }
+  if (!has_foot[kRight] || !has_foot[kLeft])
+    g.notes.push_back("the trajectory has no contact points of one foot (names right_* / left_*): no gait events");
+
+  // ---- per-sample quantities ----
+  const int tx = model.joint_index("pelvis_tx");
+  const double dx = periodic ? (tx >= 0 ? w.q(N - 1, tx) - w.q(0, tx) : w.com(N - 1, 0) - w.com(0, 0)) : 0.0;
+  auto xshift = [&](int e) { return tl.shift[e] * dx; };
+  std::array<std::vector<Tracked>, 2> heel;
+  for (int s = 0; s < 2; ++s) {
+    int p = model.point_index(fmt::format("{}_heel", kSide[s]));
+    if (p < 0)  // any point of the foot stands in for the heel
+      for (int c : w.contact_points)
+        if (side_of_point(model, c) == s) {
+          p = c;
+          break;
+        }
+    if (p >= 0) heel[s].push_back({model.points[p].name, model.points[p].joint, model.points[p].position, false});
+  }
+  std::array<VecX, 2> heel_x;
+  for (int s = 0; s < 2; ++s) heel_x[s] = heel[s].empty() ? VecX::Constant(N, kNaN) : VecX(track(w, heel[s], nullptr).col(0));
+  VecX fz_com;
+  track(w, {}, &fz_com);
+  const std::array<VecX, 2> fz = foot_vertical_forces(w);
+  const bool has_forces = w.force.size() > 0 && w.force.cwiseAbs().maxCoeff() > 0.0;
+  const double bw = g.body_weight;
+
+  auto joint = [&](int s, const char* name) { return model.joint_index(fmt::format("{}_{}", kSide[s], name)); };
+  auto deg = [&](int j, int e) { return w.q(tl.src[e], j) * kDeg; };
+
+  // ---- gait cycles: heel strike to heel strike of one foot ----
+  const std::vector<Stance> runs = stances(tl);
+  std::array<std::vector<double>, 2> cycle_time, stance_pct, ds_pct, knee_swing, knee_load, hip_rng, ankle_rng;
+  std::array<std::vector<double>, 2> grf_first, grf_valley, grf_second;
+  std::array<int, 2> speed_a = {-1, -1}, speed_b = {-1, -1};
+  auto other_run_containing = [&](int side, int e) -> const Stance* {
+    for (const Stance& r : runs)
+      if (r.side == side && r.first <= e && e <= r.last) return &r;
+    return nullptr;
+  };
+  for (int s = 0; s < 2; ++s) {
+    std::vector<const Stance*> struck;
+    for (const Stance& r : runs)
+      if (r.side == s && !r.open_start) struck.push_back(&r);
+    const int o = 1 - s;
+    const int knee = joint(s, "knee_flexion"), hip = joint(s, "hip_flexion"), ankle = joint(s, "ankle_dorsiflexion");
+    for (std::size_t k = 0; k + 1 < struck.size(); ++k) {
+      const int a = struck[k]->first, to = struck[k]->last, b = struck[k + 1]->first;
+      const double T = tl.t[b] - tl.t[a];
+      if (!(T > kTimeEps) || !spans_in(tl.t[a], tl.t[b])) continue;
+      if (speed_a[s] < 0) speed_a[s] = a;
+      speed_b[s] = b;
+      cycle_time[s].push_back(T);
+      stance_pct[s].push_back(100.0 * (tl.t[to] - tl.t[a]) / T);
+      // initial double support: from this heel strike to the other foot's toe-off; terminal: from
+      // the other foot's heel strike to this foot's toe-off
+      double ds = 0.0;
+      const Stance* initial = other_run_containing(o, a);
+      if (initial) ds += tl.t[std::min(initial->last, to)] - tl.t[a];
+      const Stance* terminal = other_run_containing(o, to);
+      if (terminal && terminal->first > a) ds += tl.t[to] - tl.t[terminal->first];
+      ds_pct[s].push_back(100.0 * 0.5 * ds / T);
+      if (knee >= 0) {
+        double swing = -std::numeric_limits<double>::infinity();
+        for (int e = to + 1; e < b; ++e) swing = std::max(swing, deg(knee, e));
+        if (to + 1 < b) knee_swing[s].push_back(swing);
+        double load = -std::numeric_limits<double>::infinity();
+        for (int e = a; e <= b && tl.t[e] <= tl.t[a] + options.loading_window * T + kTimeEps; ++e)
+          load = std::max(load, deg(knee, e));
+        knee_load[s].push_back(load);
+      }
+      auto range = [&](int j) {
+        double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+        for (int e = a; e <= b; ++e) {
+          mn = std::min(mn, deg(j, e));
+          mx = std::max(mx, deg(j, e));
+        }
+        return mx - mn;
+      };
+      if (hip >= 0) hip_rng[s].push_back(range(hip));
+      if (ankle >= 0) ankle_rng[s].push_back(range(ankle));
+      if (has_forces && to > a) {
+        // two humps: the maxima of each half of the stance and the minimum between them
+        const double mid = 0.5 * (tl.t[a] + tl.t[to]);
+        int i1 = -1, i2 = -1;
+        for (int e = a; e <= to; ++e) {
+          int& best = tl.t[e] <= mid ? i1 : i2;
+          if (best < 0 || fz[s][tl.src[e]] > fz[s][tl.src[best]]) best = e;
+        }
+        if (i2 < 0) i2 = to;
+        double valley = std::numeric_limits<double>::infinity();
+        for (int e = i1; e <= i2; ++e) valley = std::min(valley, fz[s][tl.src[e]]);
+        grf_first[s].push_back(fz[s][tl.src[i1]] / bw);
+        grf_second[s].push_back(fz[s][tl.src[i2]] / bw);
+        grf_valley[s].push_back(valley / bw);
+      }
+    }
+  }
+  g.cycles_right = static_cast<int>(cycle_time[kRight].size());
+  g.cycles_left = static_cast<int>(cycle_time[kLeft].size());
+  set_sides(g.stride_time, cycle_time[kRight], cycle_time[kLeft]);
+  set_sides(g.stance, stance_pct[kRight], stance_pct[kLeft]);
+  set_sides(g.double_support, ds_pct[kRight], ds_pct[kLeft]);
+  set_sides(g.knee_flexion_swing, knee_swing[kRight], knee_swing[kLeft]);
+  set_sides(g.knee_flexion_loading, knee_load[kRight], knee_load[kLeft]);
+  set_sides(g.hip_flexion_range, hip_rng[kRight], hip_rng[kLeft]);
+  set_sides(g.ankle_range, ankle_rng[kRight], ankle_rng[kLeft]);
+  if (g.cycles_right + g.cycles_left == 0)
+    g.notes.push_back(
+        "no complete gait cycle (heel strike to heel strike of one foot) in the analysed span: stance, double "
+        "support, knee peaks and ranges are not measured");
+  for (int s = 0; s < 2; ++s)
+    if (joint(s, "knee_flexion") < 0 || joint(s, "hip_flexion") < 0 || joint(s, "ankle_dorsiflexion") < 0)
+      g.notes.push_back(fmt::format("the model lacks a {0}_hip_flexion, {0}_knee_flexion or {0}_ankle_dorsiflexion joint",
+                                    kSide[s]));
+
+  // ---- steps: heel strike of one foot after the other foot's footprint ----
+  std::array<std::vector<double>, 2> step_len;
+  std::vector<double> step_time;
+  for (const Stance& r : runs) {
+    if (r.open_start || !starts_in(tl.t[r.first])) continue;
+    const Stance* prev = nullptr;  // the other foot's latest stance before this heel strike
+    for (const Stance& q : runs)
+      if (q.side != r.side && q.first < r.first && (!prev || q.first > prev->first)) prev = &q;
+    if (!prev || (!periodic && tl.t[prev->first] < lo - kTimeEps)) continue;
+    step_len[r.side].push_back(heel_x[r.side][tl.src[r.first]] + xshift(r.first) -
+                               (heel_x[prev->side][tl.src[prev->first]] + xshift(prev->first)));
+    if (!prev->open_start) step_time.push_back(tl.t[r.first] - tl.t[prev->first]);
+  }
+  g.steps = static_cast<int>(step_len[kRight].size() + step_len[kLeft].size());
+  set_sides(g.step_length, step_len[kRight], step_len[kLeft]);
+  if (!step_time.empty())
+    g.cadence.value = 60.0 / mean(step_time);
+  else if (!std::isnan(g.stride_time.value))
+    g.cadence.value = 120.0 / g.stride_time.value;
+
+  // ---- speed: CoM advance over whole gait cycles of the foot with more of them ----
+  const int sp = cycle_time[kLeft].size() > cycle_time[kRight].size() ? kLeft : kRight;
+  auto com_x = [&](int e) { return w.com(tl.src[e], 0) + xshift(e); };
+  if (speed_a[sp] >= 0) {
+    g.speed.value = (com_x(speed_b[sp]) - com_x(speed_a[sp])) / (tl.t[speed_b[sp]] - tl.t[speed_a[sp]]);
+  } else {
+    int first = -1, last = -1;
+    for (int i = 0; i < N; ++i)
+      if (sample_in(i)) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    if (first >= 0 && w.time[last] > w.time[first]) {
+      g.speed.value = (w.com(last, 0) - w.com(first, 0)) / (w.time[last] - w.time[first]);
+      g.notes.push_back("speed: CoM advance over the whole analysed span (no complete gait cycle)");
+    }
+  }
+
+  // ---- peaks over the analysed samples ----
+  for (int j = 0; j < model.nq; ++j) {
+    const Joint& jt = model.joints[j];
+    double best = -1.0;
+    int at = -1;
+    for (int i = 0; i < N; ++i)
+      if (sample_in(i) && std::abs(w.tau(i, j)) > best) {
+        best = std::abs(w.tau(i, j));
+        at = i;
+      }
+    if (at < 0) continue;
+    if (jt.actuated) {
+      const double v = w.tau(at, j);
+      g.peak_torques.push_back({jt.name, v, w.time[at], v >= 0 ? jt.tau_max : -jt.tau_min});
+    } else if (jt.type == JointType::Prismatic) {
+      g.virtual_residual_force = std::max(g.virtual_residual_force, best);
+    } else {
+      g.virtual_residual_moment = std::max(g.virtual_residual_moment, best);
+    }
+  }
+  for (int i = 0; i < N; ++i)
+    if (sample_in(i)) {
+      g.vertical_force_from_com_peak.value =
+          std::isnan(g.vertical_force_from_com_peak.value) ? fz_com[i] / bw
+                                                           : std::max(g.vertical_force_from_com_peak.value, fz_com[i] / bw);
+      if (has_forces) {
+        for (int s = 0; s < 2; ++s) {
+          VerticalForceShape& shape = s == kRight ? g.grf_right : g.grf_left;
+          shape.peak = std::isnan(shape.peak) ? fz[s][i] / bw : std::max(shape.peak, fz[s][i] / bw);
+        }
+      }
+    }
+  for (int s = 0; s < 2; ++s) {
+    VerticalForceShape& shape = s == kRight ? g.grf_right : g.grf_left;
+    shape.first_peak = mean(grf_first[s]);
+    shape.valley = mean(grf_valley[s]);
+    shape.second_peak = mean(grf_second[s]);
+    shape.stances = static_cast<int>(grf_first[s].size());
+  }
+  if (has_forces) {
+    g.vertical_grf_peak.right = g.grf_right.peak;
+    g.vertical_grf_peak.left = g.grf_left.peak;
+    g.vertical_grf_peak.value = std::max(g.grf_right.peak, g.grf_left.peak);
+  } else {
+    g.notes.push_back(
+        "no ground reaction forces in the trajectory (seed mode): per-foot GRF not measured; the total vertical "
+        "ground force from the CoM acceleration stands in for it");
+  }
+  return g;
+}
+
+// ---- JSON and text ----
+
+namespace {
+
+nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+
+nlohmann::ordered_json measure_json(const GaitMeasure& m) {
+  nlohmann::ordered_json j;
+  j["label"] = m.label;
+  j["unit"] = m.unit;
+  j["value"] = number(m.value);
+  j["right"] = number(m.right);
+  j["left"] = number(m.left);
+  j["healthy"] = number(m.reference);
+  j["healthy_range"] = std::isnan(m.reference_min) ? nlohmann::ordered_json(nullptr)
+                                                   : nlohmann::ordered_json::array({m.reference_min, m.reference_max});
+  j["difference"] = number(m.difference());
+  j["healthy_source"] = m.reference_note;
+  return j;
+}
+
+nlohmann::ordered_json shape_json(const VerticalForceShape& s) {
+  nlohmann::ordered_json j;
+  j["peak_bw"] = number(s.peak);
+  j["first_peak_bw"] = number(s.first_peak);
+  j["valley_bw"] = number(s.valley);
+  j["second_peak_bw"] = number(s.second_peak);
+  j["stances"] = s.stances;
+  j["two_humped"] = s.two_humped();
+  return j;
+}
+
+std::string fixed(double v, int decimals, bool sign = false) {
+  if (std::isnan(v)) return "-";
+  return sign ? fmt::format("{:+.{}f}", v, decimals) : fmt::format("{:.{}f}", v, decimals);
+}
+
+}  // namespace
+
+nlohmann::ordered_json to_json(const GaitSummary& s) {
+  nlohmann::ordered_json j;
+  j["model"] = s.model;
+  j["mode"] = s.mode;
+  j["body_weight_N"] = s.body_weight;
+  nlohmann::ordered_json a;
+  a["periodic"] = s.periodic;
+  a["stages"] = s.stages;
+  a["t_begin"] = s.t_begin;
+  a["t_end"] = s.t_end;
+  a["gait_cycles_right"] = s.cycles_right;
+  a["gait_cycles_left"] = s.cycles_left;
+  a["steps"] = s.steps;
+  j["analysed"] = a;
+  j["requested"] = {{"speed_m_s", s.requested_speed}, {"step_length_m", s.requested_step_length}};
+  nlohmann::ordered_json m;
+  for (const GaitMeasure* x : s.measures()) m[x->key] = measure_json(*x);
+  j["measures"] = m;
+  j["vertical_grf"] = {{"right", shape_json(s.grf_right)}, {"left", shape_json(s.grf_left)}};
+  nlohmann::ordered_json t = nlohmann::ordered_json::array();
+  for (const JointTorquePeak& p : s.peak_torques) {
+    nlohmann::ordered_json e;
+    e["joint"] = p.joint;
+    e["peak"] = p.peak;
+    e["time_s"] = p.time;
+    e["limit"] = number(p.limit);
+    e["fraction_of_limit"] = number(p.fraction_of_limit());
+    t.push_back(e);
+  }
+  j["peak_torques"] = t;
+  j["virtual_joint_residual"] = {{"force_N", s.virtual_residual_force}, {"moment_Nm", s.virtual_residual_moment}};
+  j["notes"] = s.notes;
+  return j;
+}
+
+std::string format_gait_summary(const GaitSummary& s) {
+  std::string out;
+  const std::string span = s.periodic ? fmt::format("one periodic stride of {:.3f} s", s.t_end - s.t_begin)
+                                      : fmt::format("t = {:.3f} .. {:.3f} s", s.t_begin, s.t_end);
+  out += fmt::format("Gait summary: {} mode, {}, {}{}\n", s.mode, s.model, span,
+                     s.stages.empty() ? "" : fmt::format(" (stages {})", fmt::join(s.stages, ", ")));
+  out += fmt::format("  {} gait cycles right, {} left, {} steps; body weight {:.1f} N; asked for {:.3f} m/s, {:.3f} m steps\n\n",
+                     s.cycles_right, s.cycles_left, s.steps, s.body_weight, s.requested_speed, s.requested_step_length);
+  out += fmt::format("  {:<58} {:>9} {:>9} {:>9} {:>9} {:>10}\n", "measure", "predicted", "right", "left", "healthy",
+                     "difference");
+  for (const GaitMeasure* m : s.measures()) {
+    const std::string name = fmt::format("{} [{}]", m->label, m->unit);
+    const std::string healthy = std::isnan(m->reference_min)
+                                    ? fixed(m->reference, m->decimals)
+                                    : fmt::format("{}-{}", fixed(m->reference_min, 0), fixed(m->reference_max, 0));
+    out += fmt::format("  {:<58} {:>9} {:>9} {:>9} {:>9} {:>10}\n", name, fixed(m->value, m->decimals),
+                       fixed(m->right, m->decimals), fixed(m->left, m->decimals), healthy,
+                       fixed(m->difference(), m->decimals, true));
+  }
+  out += "\n  vertical GRF shape over complete stances [BW]: first peak / mid-stance valley / second peak\n";
+  for (auto [name, g] :
+       std::array<std::pair<const char*, const VerticalForceShape*>, 2>{{{"right", &s.grf_right}, {"left", &s.grf_left}}}) {
+    if (g->stances == 0) {
+      out += fmt::format("    {:<6} -\n", name);
+      continue;
+    }
+    out += fmt::format("    {:<6} {:.3f} / {:.3f} / {:.3f} over {} stance(s): {} (healthy: two humps near 1.1)\n", name,
+                       g->first_peak, g->valley, g->second_peak, g->stances,
+                       g->two_humped() ? "two-humped" : "not two-humped");
+  }
+  out += fmt::format("\n  {:<28} {:>12} {:>9} {:>12} {:>9}\n", "peak joint torque", "tau [N m]", "t [s]", "limit [N m]",
+                     "of limit");
+  for (const JointTorquePeak& p : s.peak_torques)
+    out += fmt::format("  {:<28} {:>12.1f} {:>9.3f} {:>12} {:>9}\n", p.joint, p.peak, p.time,
+                       std::isfinite(p.limit) ? fmt::format("{:.1f}", p.limit) : "-",
+                       std::isfinite(p.limit) ? fmt::format("{:.0f}%", 100.0 * p.fraction_of_limit()) : "-");
+  out += fmt::format("  virtual joints: largest residual {:.3g} N, {:.3g} N m\n", s.virtual_residual_force,
+                     s.virtual_residual_moment);
+  if (!s.notes.empty()) {
+    out += "\n  notes:\n";
+    for (const std::string& n : s.notes) out += "  - " + n + "\n";
+  }
+  for (const GaitMeasure* m : s.measures())
+    if (!m->reference_note.empty() && m->reference_note.rfind("healthy adults at ~1.2 m/s", 0) != 0)
+      out += fmt::format("  healthy {}: {}\n", m->label, m->reference_note);
+  return out;
+}
+
+// ---- files ----
+
+void write_walking_solution_csv(const WalkingTrajectory& w, const std::string& path) {
+  check_trajectory(w);
+  const Model& m = *w.model;
+  const auto N = static_cast<Eigen::Index>(w.time.size());
+  const auto nq = static_cast<Eigen::Index>(m.nq);
+  const auto nc = static_cast<Eigen::Index>(w.contact_points.size());
+  const std::vector<Tracked> items = tracked_locations(m, w.contact_points);
+  VecX fz_com;
+  const MatX pos = track(w, items, &fz_com);
+  const std::array<VecX, 2> fz = foot_vertical_forces(w);
+  const double bw = body_weight(m);
+
+  std::vector<std::string> header{"time", "stage"};
+  for (const char* prefix : {"q_", "qd_", "qdd_", "tau_"})
+    for (const Joint& j : m.joints) header.push_back(prefix + j.name);
+  for (const char* c : {"zmp_x", "zmp_y", "com_x", "com_y", "com_z"}) header.emplace_back(c);
+  for (int p : w.contact_points)
+    for (const char* axis : {"Fx_", "Fy_", "Fz_"}) header.push_back(axis + m.points[p].name);
+  for (int p : w.contact_points) header.push_back("contact_" + m.points[p].name);
+  for (const char* c : {"grf_z_right_bw", "grf_z_left_bw", "grf_z_from_com_bw"}) header.emplace_back(c);
+  for (const Tracked& t : items)
+    for (const char* axis : {"_x", "_y", "_z"}) header.push_back("pos_" + t.name + axis);
+
+  MatX rows(N, static_cast<Eigen::Index>(header.size()));
+  for (Eigen::Index i = 0; i < N; ++i) {
+    Eigen::Index c = 0;
+    rows(i, c++) = w.time[i];
+    rows(i, c++) = w.stage[i];
+    for (const MatX* x : {&w.q, &w.qd, &w.qdd, &w.tau}) {
+      rows.block(i, c, 1, nq) = x->row(i);
+      c += nq;
+    }
+    rows.block<1, 2>(i, c) = w.zmp.row(i);
+    rows.block<1, 3>(i, c + 2) = w.com.row(i);
+    c += 5;
+    if (w.force.size() != 0)
+      rows.block(i, c, 1, 3 * nc) = w.force.row(i);
+    else
+      rows.block(i, c, 1, 3 * nc).setZero();
+    c += 3 * nc;
+    rows.block(i, c, 1, nc) = w.in_contact.row(i);
+    c += nc;
+    rows(i, c++) = fz[kRight][i] / bw;
+    rows(i, c++) = fz[kLeft][i] / bw;
+    rows(i, c++) = fz_com[i] / bw;
+    rows.block(i, c, 1, pos.cols()) = pos.row(i);
+  }
+  write_file_atomically(path, format_csv(header, rows));
+}
+
+void write_opensim_mot(const WalkingTrajectory& w, const std::string& path) {
+  check_trajectory(w);
+  const Model& m = *w.model;
+  std::vector<int> keep;  // OpenSim wants time strictly increasing
+  for (int i = 0; i < static_cast<int>(w.time.size()); ++i)
+    if (keep.empty() || w.time[i] > w.time[keep.back()]) keep.push_back(i);
+  // OpenSim motion file (.mot, Storage format): header lines up to "endheader", then a tab-separated table.
+  std::string out = std::filesystem::path(path).filename().string() + "\n";
+  out += "version=1\n";
+  out += fmt::format("nRows={}\n", keep.size());
+  out += fmt::format("nColumns={}\n", m.nq + 1);
+  out += "inDegrees=yes\n";
+  out += "endheader\n";
+  out += "time";
+  for (const Joint& j : m.joints) out += "\t" + j.name;
+  out += "\n";
+  for (int i : keep) {
+    out += fmt::format("{:.10g}", w.time[i]);
+    for (int j = 0; j < m.nq; ++j) {
+      const double v = m.joints[j].type == JointType::Revolute ? w.q(i, j) * kDeg : w.q(i, j);
+      out += fmt::format("\t{:.12g}", v);
+    }
+    out += "\n";
+  }
+  write_file_atomically(path, out);
+}
+
+}  // namespace predyn
