@@ -8,11 +8,11 @@
 #include <random>
 
 #include "dynamics/hand/hand.hpp"
-#include "problems/hand/hand_grasp.hpp"
 #include "dynamics/hand/hand_io.hpp"
 #include "problems/common/problem_file.hpp"
-#include "solvers/solver.hpp"
+#include "problems/hand/hand_grasp.hpp"
 #include "problems/tasks.hpp"
+#include "solvers/solver.hpp"
 
 using namespace predyn;
 using namespace predyn::hand;

@@ -11,9 +11,9 @@
 #include <string>
 
 #include "dynamics/model_io.hpp"
-#include "problems/walking/walking_stage.hpp"
 #include "problems/walking/walk.hpp"
 #include "problems/walking/walking_file.hpp"
+#include "problems/walking/walking_stage.hpp"
 #include "solvers/solver.hpp"
 
 using namespace predyn;

@@ -12,8 +12,8 @@
 
 #include "problems/common/atomic_file.hpp"
 #include "problems/common/problem_file.hpp"
-#include "solvers/solver.hpp"
 #include "problems/tasks.hpp"
+#include "solvers/solver.hpp"
 
 namespace fs = std::filesystem;
 using namespace predyn;

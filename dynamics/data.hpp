@@ -29,17 +29,17 @@ struct Data {
   Mat4 H_total, K_total, G_total;
   Vec4 e_total;
 
-  VecX tau;        ///< joint torques (Eq. 1)
-  MatX dtau_dq;    ///< ∂τ/∂q
-  MatX dtau_dqd;   ///< ∂τ/∂q̇
-  MatX M;          ///< mass matrix = ∂τ/∂q̈
+  VecX tau;       ///< joint torques (Eq. 1)
+  MatX dtau_dq;   ///< ∂τ/∂q
+  MatX dtau_dqd;  ///< ∂τ/∂q̇
+  MatX M;         ///< mass matrix = ∂τ/∂q̈
 
   /// Filled by inverse_dynamics_derivatives: derivatives of the whole-body sums with respect to q_k,
   /// q̇_k and q̈_k (only joint k's subtree moves), used by CoM, ZMP and momentum derivatives.
   std::vector<Mat4> dG_dq, dG_dqd, dG_dqdd;
   std::vector<Vec4> de_dq;
 
-  VecX zero;      ///< nq zeros (bias_forces evaluates τ at q̈ = 0 without allocating)
+  VecX zero;  ///< nq zeros (bias_forces evaluates τ at q̈ = 0 without allocating)
 
   // workspace of forward_dynamics (forward_dynamics.hpp)
   Eigen::LLT<MatX> llt;  ///< Cholesky factor of M(q), preallocated for nq

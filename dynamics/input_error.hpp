@@ -12,7 +12,9 @@ class InputError : public std::runtime_error {
  public:
   InputError(std::string file, int line, int column, const std::string& what_expected)
       : std::runtime_error(format(file, line, column, what_expected)),
-        file_(std::move(file)), line_(line), column_(column) {}
+        file_(std::move(file)),
+        line_(line),
+        column_(column) {}
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   int column() const { return column_; }

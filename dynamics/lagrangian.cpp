@@ -40,7 +40,8 @@ inline Eigen::Matrix<double, 6, 1> se3_coords(const Mat4& Z) {
 /// ξ(X) with <Z, X> = ζ(Z)·ξ(X) for every se(3) matrix Z (Frobenius product over the top rows).
 inline Eigen::Matrix<double, 6, 1> se3_dual(const Mat4& X) {
   return (Eigen::Matrix<double, 6, 1>() << X(2, 1) - X(1, 2), X(0, 2) - X(2, 0), X(1, 0) - X(0, 1), X(0, 3), X(1, 3),
-          X(2, 3)).finished();
+          X(2, 3))
+      .finished();
 }
 
 /// ξ(Aᵀ − g uᵀ) without forming it.
@@ -58,9 +59,12 @@ inline void joint_screw(JointType type, const Mat4& P, Mat4& Zj) {
   Zj.setZero();
   if (type == JointType::Revolute) {
     const Vec3 p = P.block<3, 1>(0, 3);
-    Zj(0, 1) = -w.z(); Zj(0, 2) = w.y();
-    Zj(1, 0) = w.z();  Zj(1, 2) = -w.x();
-    Zj(2, 0) = -w.y(); Zj(2, 1) = w.x();
+    Zj(0, 1) = -w.z();
+    Zj(0, 2) = w.y();
+    Zj(1, 0) = w.z();
+    Zj(1, 2) = -w.x();
+    Zj(2, 0) = -w.y();
+    Zj(2, 1) = w.x();
     Zj.block<3, 1>(0, 3) = -w.cross(p);
   } else {
     Zj.block<3, 1>(0, 3) = w;
@@ -139,9 +143,9 @@ Mat4 joint_transform(const Joint& jt, double qj) {
   const double ct = std::cos(th), st = std::sin(th), ca = std::cos(jt.alpha), sa = std::sin(jt.alpha);
   Mat4 T;
   T << ct, -st * ca, st * sa, jt.a * ct,
-       st, ct * ca, -ct * sa, jt.a * st,
-       0.0, sa, ca, dd,
-       0.0, 0.0, 0.0, 1.0;
+      st, ct * ca, -ct * sa, jt.a * st,
+      0.0, sa, ca, dd,
+      0.0, 0.0, 0.0, 1.0;
   return jt.origin * T;
 }
 

@@ -28,27 +28,28 @@ using Mat4 = Eigen::Matrix4d;
 using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
 
-enum class JointType { Revolute, Prismatic };
+enum class JointType { Revolute,
+                       Prismatic };
 
 /// The rigid segment carried by a joint (its "child link").
 struct Segment {
-  double mass = 0.0;                 ///< kg, > 0
-  Vec3 com = Vec3::Zero();           ///< centre of mass in the joint frame, m
-  Mat3 inertia = Mat3::Zero();       ///< inertia tensor about the centre of mass, joint-frame axes, kg m²
+  double mass = 0.0;            ///< kg, > 0
+  Vec3 com = Vec3::Zero();      ///< centre of mass in the joint frame, m
+  Mat3 inertia = Mat3::Zero();  ///< inertia tensor about the centre of mass, joint-frame axes, kg m²
 };
 
 struct Joint {
   std::string name;
-  int parent = -1;                   ///< index of the parent joint, −1 for the world
+  int parent = -1;  ///< index of the parent joint, −1 for the world
   JointType type = JointType::Revolute;
   double a = 0.0, alpha = 0.0, d = 0.0, theta = 0.0;  ///< DH numbers (θ or d is the offset of q)
-  Mat4 origin = Mat4::Identity();    ///< constant pre-transform F_j
+  Mat4 origin = Mat4::Identity();                     ///< constant pre-transform F_j
   double q_min = -std::numeric_limits<double>::infinity();
   double q_max = std::numeric_limits<double>::infinity();
-  double qd_max = std::numeric_limits<double>::infinity();  ///< |q̇| limit, infinity when absent
-  double tau_min = -std::numeric_limits<double>::infinity(); ///< N m (or N for prismatic)
+  double qd_max = std::numeric_limits<double>::infinity();    ///< |q̇| limit, infinity when absent
+  double tau_min = -std::numeric_limits<double>::infinity();  ///< N m (or N for prismatic)
   double tau_max = std::numeric_limits<double>::infinity();
-  bool actuated = true;              ///< false for Santos' global virtual joints
+  bool actuated = true;  ///< false for Santos' global virtual joints
   bool has_segment = false;
   Segment segment;
 };
@@ -58,7 +59,7 @@ struct NamedPoint {
   std::string name;
   int joint = -1;
   Vec3 position = Vec3::Zero();
-  std::string kind;                  ///< free text, e.g. "contact" or "marker"
+  std::string kind;  ///< free text, e.g. "contact" or "marker"
 };
 
 /// Immutable after construction by `Model::finalize` (done by the loader).
@@ -74,8 +75,8 @@ class Model {
   int nq = 0;
   double total_mass = 0.0;
   std::vector<std::vector<int>> children;
-  std::vector<Mat4> pseudo_inertia;    ///< J_j = ∫ r̄ r̄ᵀ dm in frame j (Eq. 1's J_i)
-  std::vector<int> depth;              ///< number of ancestors
+  std::vector<Mat4> pseudo_inertia;  ///< J_j = ∫ r̄ r̄ᵀ dm in frame j (Eq. 1's J_i)
+  std::vector<int> depth;            ///< number of ancestors
   /// path(i,k) != 0 iff joints i and k lie on one root-to-leaf path (i ancestor-or-self of k or
   /// vice versa): the structural sparsity of ∂τ/∂q, ∂τ/∂q̇ and M.
   Eigen::Matrix<signed char, Eigen::Dynamic, Eigen::Dynamic> path;

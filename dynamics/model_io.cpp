@@ -1,7 +1,7 @@
 #include "dynamics/model_io.hpp"
 
-#include <yaml-cpp/yaml.h>
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -19,7 +19,8 @@ namespace {
 
 Mat3 rpy_to_matrix(const Vec3& rpy) {
   return (Eigen::AngleAxisd(rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(rpy[1], Vec3::UnitY()) *
-          Eigen::AngleAxisd(rpy[0], Vec3::UnitX())).toRotationMatrix();
+          Eigen::AngleAxisd(rpy[0], Vec3::UnitX()))
+      .toRotationMatrix();
 }
 
 Mat3 read_inertia(const YamlReader& r, const YAML::Node& n, const std::string& what) {
@@ -43,7 +44,8 @@ Mat3 read_inertia(const YamlReader& r, const YAML::Node& n, const std::string& w
   for (int i = 0; i < 3; ++i)
     if (ev[i] > ev[(i + 1) % 3] + ev[(i + 2) % 3] + tol)
       r.fail(n, fmt::format("{}: inertia violates the triangle inequality (principal moments {:.6g}, {:.6g}, {:.6g}:"
-                            " each must be <= the sum of the other two)", what, ev[0], ev[1], ev[2]));
+                            " each must be <= the sum of the other two)",
+                            what, ev[0], ev[1], ev[2]));
   return I;
 }
 

@@ -11,8 +11,8 @@
 namespace predyn {
 
 struct ReducedModel {
-  Model model;             ///< finalized; joint order = the kept joints in the full model's order
-  std::vector<int> kept;   ///< full-model index of each reduced joint
+  Model model;            ///< finalized; joint order = the kept joints in the full model's order
+  std::vector<int> kept;  ///< full-model index of each reduced joint
 };
 
 /// Locks the joints `locked` (full-model indices) at q_full's values. Each locked joint's segment is

@@ -19,10 +19,10 @@ namespace predyn {
 struct PassiveJointTorque {
   int joint = -1;
   std::string joint_name;
-  double reference_angle = 0.0;             ///< θ₀ (rad)
-  std::vector<double> angle_coefficients;   ///< a_0, a_1, … (N m / rad^i)
-  double damping = 0.0;                     ///< b (N m s / rad)
-  double angle_min = -1e9, angle_max = 1e9; ///< the fitted range (rad)
+  double reference_angle = 0.0;              ///< θ₀ (rad)
+  std::vector<double> angle_coefficients;    ///< a_0, a_1, … (N m / rad^i)
+  double damping = 0.0;                      ///< b (N m s / rad)
+  double angle_min = -1e9, angle_max = 1e9;  ///< the fitted range (rad)
 
   /// Value and partial derivatives at (θ, θ̇).
   double value(double angle, double velocity) const;

@@ -20,7 +20,7 @@ struct PointState {
 ///   ∂ẍ/∂q̇_k = 2 (Ż_k x + Z_k ẋ);   ∂ẋ/∂q̇_k = ∂ẍ/∂q̈_k = ∂x/∂q_k      (k an ancestor-or-self of j; else 0).
 struct PointJacobians {
   explicit PointJacobians(int nq) : pos_q(3, nq), vel_q(3, nq), acc_q(3, nq), acc_qd(3, nq) {}
-  Mat3X pos_q;   ///< also ∂ẋ/∂q̇ and ∂ẍ/∂q̈
+  Mat3X pos_q;  ///< also ∂ẋ/∂q̇ and ∂ẍ/∂q̈
   Mat3X vel_q, acc_q, acc_qd;
 };
 

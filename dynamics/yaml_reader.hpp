@@ -10,7 +10,6 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <sstream>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -137,7 +136,7 @@ inline YAML::Node YamlReader::require(const YAML::Node& map, const std::string& 
 }
 
 inline YAML::Node YamlReader::require_key(const YAML::Node& map, const std::string& key,
-                                         const std::string& where) const {
+                                          const std::string& where) const {
   const YAML::Node n = map[key];
   if (!n) fail(map, where + ": missing required field '" + key + "'");
   return n;

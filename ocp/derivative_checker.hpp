@@ -31,8 +31,8 @@ struct DifferentiableFunction {
 };
 
 struct DerivativeCheckOptions {
-  double rel_tol = 1e-6;   ///< relative tolerance on each entry
-  double abs_tol = 1e-6;   ///< absolute floor, scaled by max(1, largest |J| entry of the block)
+  double rel_tol = 1e-6;  ///< relative tolerance on each entry
+  double abs_tol = 1e-6;  ///< absolute floor, scaled by max(1, largest |J| entry of the block)
   /// Step h_j = step_factor · ∛ε · max(1, |x_j|): balances truncation (∝ h²) and round-off (∝ ε/h).
   double step_factor = 1.0;
 };

@@ -139,7 +139,8 @@ PhaseId OcpProblem::add_bspline_phase(const std::string& name, int dim, int degr
   const double inf = std::numeric_limits<double>::infinity();
   const int n = control_points * dim;
   ph.traj = add_variable(name + ".control_points", n, VecX::Constant(n, -inf), VecX::Constant(n, inf),
-                         VecX::Zero(n)).index;
+                         VecX::Zero(n))
+                .index;
   blocks_[ph.traj].dim = dim;
   ph.T_var = add_duration_variable(name, duration);
   phases_.push_back(std::move(ph));
@@ -161,17 +162,19 @@ PhaseId OcpProblem::add_collocation_phase(const std::string& name, int nx, int n
   const int K = scheme == CollocationScheme::HermiteSimpson ? 2 * intervals + 1 : intervals + 1;
   ph.tau = uniform_nodes(K);
   ph.omega = quadrature_weights(K, scheme == CollocationScheme::HermiteSimpson ? Quadrature::Simpson
-                                                                                : Quadrature::Trapezoidal);
+                                                                               : Quadrature::Trapezoidal);
   ph.duration = duration;
   ph.channels = {"x", "u"};
   ph.channel_sizes = {nx, nu};
   const double inf = std::numeric_limits<double>::infinity();
   ph.traj = add_variable(name + ".x", K * nx, VecX::Constant(K * nx, -inf), VecX::Constant(K * nx, inf),
-                         VecX::Zero(K * nx)).index;
+                         VecX::Zero(K * nx))
+                .index;
   blocks_[ph.traj].dim = nx;
   if (nu > 0) {
     ph.traj2 = add_variable(name + ".u", K * nu, VecX::Constant(K * nu, -inf), VecX::Constant(K * nu, inf),
-                            VecX::Zero(K * nu)).index;
+                            VecX::Zero(K * nu))
+                   .index;
     blocks_[ph.traj2].dim = nu;
   }
   ph.T_var = add_duration_variable(name, duration);
@@ -948,7 +951,9 @@ void OcpProblem::input_space_hessian(Instance& inst, Term& term, HessianScratch&
     for (int j = 0; j < n_in; ++j) {
       // both swept: average the two estimates; one linear: only the swept column has it
       const bool li = inst.linear_in[i], lj = inst.linear_in[j];
-      const double hij = li && lj ? 0.0 : li ? H(i, j) : lj ? H(j, i) : 0.5 * (H(i, j) + H(j, i));
+      const double hij = li && lj ? 0.0 : li ? H(i, j)
+                                      : lj   ? H(j, i)
+                                             : 0.5 * (H(i, j) + H(j, i));
       if (hij == 0.0) continue;
       const Column& ci = inst.columns[i];
       const Column& cj = inst.columns[j];

@@ -46,16 +46,22 @@ struct Duration {
   static Duration variable(double guess, double lo, double hi) { return {guess, true, lo, hi}; }
 };
 
-enum class Quadrature { Trapezoidal, Simpson };
-enum class CollocationScheme { Trapezoidal, HermiteSimpson };
+enum class Quadrature { Trapezoidal,
+                        Simpson };
+enum class CollocationScheme { Trapezoidal,
+                               HermiteSimpson };
 
 /// A reference to a term input.
 struct Input {
-  enum class Kind { Channel, Variable, NodeVariable, Duration, Time };
+  enum class Kind { Channel,
+                    Variable,
+                    NodeVariable,
+                    Duration,
+                    Time };
   Kind kind = Kind::Channel;
   int phase = -1;
-  int id = -1;       ///< channel index or variable index
-  int node = -1;     ///< node index (Channel, NodeVariable, Time); −1 with tau ≥ 0: B-spline at tau
+  int id = -1;    ///< channel index or variable index
+  int node = -1;  ///< node index (Channel, NodeVariable, Time); −1 with tau ≥ 0: B-spline at tau
   double tau = -1.0;
   int offset = 0, size = -1;  ///< slice of the referenced vector (size −1: to the end)
 };
@@ -81,7 +87,8 @@ class OcpProblem : public Nlp {
   /// Jacobians per swept input, error O(ε^⅔)) or forward (one, plus one at the point; error O(√ε)).
   /// Forward halves the sweeps' work; Newton's convergence may suffer where curvature matters
   /// (measured: the walking stages converge alike, the hand's pinch grasp does not).
-  enum class HessianDifferences { Central, Forward };
+  enum class HessianDifferences { Central,
+                                  Forward };
   void set_hessian_differences(HessianDifferences d) { hessian_differences_ = d; }
 
   // ---------------- variables ----------------
@@ -105,7 +112,7 @@ class OcpProblem : public Nlp {
   int num_phases() const { return static_cast<int>(phases_.size()); }
   int num_nodes(PhaseId p) const;
   double node_tau(PhaseId p, int node) const;
-  double quadrature_weight(PhaseId p, int node) const;  ///< ω_k with Σ ω_k = 1 (∫₀ᵀ c dt ≈ T Σ ω_k c_k)
+  double quadrature_weight(PhaseId p, int node) const;    ///< ω_k with Σ ω_k = 1 (∫₀ᵀ c dt ≈ T Σ ω_k c_k)
   int channel(PhaseId p, const std::string& name) const;  ///< throws with the valid names
   int channel_size(PhaseId p, int channel) const;
   const std::string& phase_name(PhaseId p) const;
@@ -202,7 +209,7 @@ class OcpProblem : public Nlp {
     std::unique_ptr<BSplineBasis> basis;
     std::vector<double> tau, omega;
     Duration duration;
-    int T_var = -1;           // global index of the duration variable, −1 when fixed
+    int T_var = -1;             // global index of the duration variable, −1 when fixed
     int traj = -1, traj2 = -1;  // block indices
     CollocationScheme scheme = CollocationScheme::Trapezoidal;
     std::vector<std::string> channels;
@@ -225,7 +232,7 @@ class OcpProblem : public Nlp {
     double tau = -1.0;
     bool is_cost = false;
     double weight = 1.0;
-    int integral_T = -1;        // multiply the cost by x[integral_T] (free duration)
+    int integral_T = -1;          // multiply the cost by x[integral_T] (free duration)
     double integral_fixed = 1.0;  // or by this (fixed duration)
     int row0 = 0;
     VecX lower, upper;
@@ -238,16 +245,16 @@ class OcpProblem : public Nlp {
     Eigen::MatrixXi jac_slot;  // m × nloc, −1 = structurally zero
     VecX in, out, grad_loc;
     MatX J_in, J_loc;
-    int group = -1;            // Hessian group
+    int group = -1;               // Hessian group
     std::vector<bool> linear_in;  // Term::linear_inputs(), sized num_inputs
   };
   /// Non-affine instances over the same local variables (e.g. every term at one node of a
   /// B-spline phase) share one finite-difference sweep of the Hessian.
   struct HessianGroup {
-    std::vector<int> cols;       // global variable indices (sorted)
-    std::vector<int> instances;  // swept in variable space (inputs depend on a free duration)
+    std::vector<int> cols;         // global variable indices (sorted)
+    std::vector<int> instances;    // swept in variable space (inputs depend on a free duration)
     std::vector<int> input_space;  // inputs are fixed linear maps of x: differenced in input space
-    Eigen::MatrixXi slot;        // nloc × nloc, lower triangle used
+    Eigen::MatrixXi slot;          // nloc × nloc, lower triangle used
     VecX grad_p, grad_m;
   };
 
@@ -269,9 +276,9 @@ class OcpProblem : public Nlp {
   int nvar_ = 0, ncon_ = 0;
   bool finalized_ = false;
   Triplets jac_, hess_;
-  VecX jac_cache_;            // values of affine instances
+  VecX jac_cache_;              // values of affine instances
   std::vector<int> row_owner_;  // constraint row → instance
-  VecX x_work_;               // perturbed copy of x for the Hessian
+  VecX x_work_;                 // perturbed copy of x for the Hessian
   // input-space Hessian scratch, sized for the largest term: one per thread
   struct HessianScratch {
     VecX in, gp, gm, out;
@@ -283,7 +290,7 @@ class OcpProblem : public Nlp {
   // the second thread: its instances (input space only), their terms' clones and its own sums
   int hessian_threads_ = 1;
   HessianDifferences hessian_differences_ = HessianDifferences::Central;
-  std::vector<char> on_worker_;               // per instance
+  std::vector<char> on_worker_;  // per instance
   std::vector<int> worker_instances_;
   std::vector<std::shared_ptr<Term>> worker_terms_;  // per instance of worker_instances_
   VecX worker_values_;

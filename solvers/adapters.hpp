@@ -34,8 +34,8 @@ struct Violation {
   double absolute = 0.0;  ///< max over entries of the violation
   /// Max over entries of violation / (1 + |violated bound|): what "feasible" is judged on.
   double relative = 0.0;
-  int row = -1;           ///< row of g of the worst entry by absolute value; −1: a bound, or none
-  std::string name;       ///< constraint or variable name of that entry; empty when none
+  int row = -1;      ///< row of g of the worst entry by absolute value; −1: a bound, or none
+  std::string name;  ///< constraint or variable name of that entry; empty when none
 };
 /// Evaluates g at x (leaves problem.counts unchanged) and measures the violation.
 Violation compute_violation(ocp::Nlp& problem, ocp::ConstVecRef x, const ProblemData& data);

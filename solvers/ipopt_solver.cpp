@@ -1,10 +1,10 @@
 // Ipopt adapter: an Ipopt::TNLP over ocp::Nlp. Ipopt's own output is off (print_level 0, no banner,
 // no ipopt.opt file); progress is our own one line per iteration on stderr.
+#include <fmt/format.h>
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptCalculatedQuantities.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-#include <fmt/format.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -142,8 +142,7 @@ class IpoptProblem final : public Ipopt::TNLP {
  public:
   IpoptProblem(ocp::Nlp& problem, const ProblemData& data, bool exact_hessian, const SolverOptions& options,
                double lower_inf, double upper_inf)
-      : problem_(problem), data_(data), exact_hessian_(exact_hessian), options_(options),
-        lower_inf_(lower_inf), upper_inf_(upper_inf) {}
+      : problem_(problem), data_(data), exact_hessian_(exact_hessian), options_(options), lower_inf_(lower_inf), upper_inf_(upper_inf) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = data_.n;
@@ -341,7 +340,8 @@ class IpoptAdapter final : public Adapter {
                  std::visit([](const auto& v) { return fmt::format("{}", v); }, value);
       throw std::invalid_argument(fmt::format(
           "Ipopt rejected the options at solve time (Invalid_Option), e.g. a linear_solver this build lacks "
-          "(Debian's Ipopt has mumps only); passthrough: {}", given.empty() ? "none" : given));
+          "(Debian's Ipopt has mumps only); passthrough: {}",
+          given.empty() ? "none" : given));
     }
     if (!tnlp->evaluation_error_.empty()) {
       result.status = SolveStatus::NumericalError;

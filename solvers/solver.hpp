@@ -13,8 +13,8 @@
 namespace predyn::solvers {
 
 enum class SolveStatus {
-  Success,             ///< converged to the requested tolerance
-  AcceptableLevel,     ///< converged to the solver's "acceptable" tolerance
+  Success,          ///< converged to the requested tolerance
+  AcceptableLevel,  ///< converged to the solver's "acceptable" tolerance
   MaxIterations,
   MaxTime,
   LocalInfeasibility,  ///< the solver believes the constraints cannot be satisfied
@@ -27,7 +27,8 @@ enum class SolveStatus {
 const char* to_string(SolveStatus s);
 inline bool succeeded(SolveStatus s) { return s == SolveStatus::Success || s == SolveStatus::AcceptableLevel; }
 
-enum class HessianMode { Exact, Lbfgs };
+enum class HessianMode { Exact,
+                         Lbfgs };
 
 using OptionValue = std::variant<int, double, std::string>;
 
@@ -44,8 +45,8 @@ struct SolverOptions {
   /// ≥ 0. Ipopt: iterations (`max_iter`). NLopt: objective evaluations (`maxeval`); 0 evaluates the
   /// initial point only.
   int max_iterations = 3000;
-  double max_wall_time = 600.0;       ///< seconds (> 0), measured on the wall clock
-  bool quiet = false;                 ///< false: one compact progress line per iteration on stderr
+  double max_wall_time = 600.0;  ///< seconds (> 0), measured on the wall clock
+  bool quiet = false;            ///< false: one compact progress line per iteration on stderr
   /// Passed to the solver as is, after (so overriding) the settings above. Ipopt: any Ipopt option
   /// (int → SetIntegerValue, double → SetNumericValue, string → SetStringValue; an int given for a
   /// numeric option is accepted). NLopt: "xtol_rel", "ftol_rel", "maxeval", "inner_maxeval" (the
@@ -55,10 +56,10 @@ struct SolverOptions {
 
 struct SolveResult {
   SolveStatus status = SolveStatus::Failed;
-  std::string solver;                 ///< which solver ran
-  std::string solver_status;          ///< the solver's own status text (e.g. "Solve_Succeeded")
-  ocp::VecX x;                        ///< last iterate (kept on failure too)
-  ocp::VecX constraint_multipliers;   ///< λ when the solver provides them (empty otherwise)
+  std::string solver;                ///< which solver ran
+  std::string solver_status;         ///< the solver's own status text (e.g. "Solve_Succeeded")
+  ocp::VecX x;                       ///< last iterate (kept on failure too)
+  ocp::VecX constraint_multipliers;  ///< λ when the solver provides them (empty otherwise)
   /// ν = z_U − z_L, the bound multipliers, so that ∇f + Jᵀλ + ν = 0 at a KKT point (Ipopt only;
   /// empty otherwise).
   ocp::VecX bound_multipliers;

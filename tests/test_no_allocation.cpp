@@ -12,8 +12,8 @@
 #include "problems/common/dynamics_checks.hpp"
 #include "problems/tasks.hpp"
 #include "problems/walking/walking_stage.hpp"
-#include "support/ocp_examples.hpp"
 #include "solvers/forward_simulation.hpp"
+#include "support/ocp_examples.hpp"
 #include "support/shipped_models.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -206,7 +206,7 @@ TEST(NoAllocationNlp, EveryEvaluationOfTheAssembledProblem) {
   for (auto& p : problems) {
     const int n = p->num_variables(), m = p->num_constraints();
     VecX x(n), grad(n), g(m), lambda = VecX::Ones(m), jac(p->jacobian_structure().size()),
-        hess(p->hessian_structure().size());
+                              hess(p->hessian_structure().size());
     p->initial_guess(x);
     auto all = [&] {
       volatile double f = p->objective(x);
@@ -334,7 +334,6 @@ TEST(NoAllocationCloth, NewtonStepsWithContactFrictionAndFactorizationAllocateNo
   ClothModel model = sheet_on_a_turning_ball();
   expect_third_step_allocates_nothing(model);
 }
-
 
 // ---- hand: the per-finger block least squares, every contact model, with a row mask ----
 TEST(NoAllocationHand, FingerBlockLeastSquaresAllocatesNothing) {

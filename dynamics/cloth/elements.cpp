@@ -293,8 +293,8 @@ double belt_segment_energy(double tension, const Vec3& xa, const Vec3& xb, Eigen
 
 double dihedral_angle(const Vec3& xe0, const Vec3& xe1, const Vec3& xa, const Vec3& xb, Vec12* gradient) {
   const Vec3 e = xe1 - xe0;
-  const Vec3 na = e.cross(xa - xe0);        // triangle e0 → e1 → a
-  const Vec3 nb = (-e).cross(xb - xe1);     // triangle e1 → e0 → b
+  const Vec3 na = e.cross(xa - xe0);     // triangle e0 → e1 → a
+  const Vec3 nb = (-e).cross(xb - xe1);  // triangle e1 → e0 → b
   const double le = e.norm();
   const double na2 = na.squaredNorm(), nb2 = nb.squaredNorm();
   const Vec3 ua = na / std::sqrt(na2), ub = nb / std::sqrt(nb2);

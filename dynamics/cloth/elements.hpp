@@ -62,16 +62,19 @@ Eigen::Vector3d green_strain(const Mat32& F);
 ///    eigenvalues clamped to zero (9×9 eigen-decomposition per element): equal to the exact Hessian
 ///    wherever that is positive semi-definite, so Newton keeps its quadratic rate on compressed,
 ///    buckling regions that are still stable.
-enum class MembraneHessian { tension_only, projected };
+enum class MembraneHessian { tension_only,
+                             projected };
 
 /// The three states of a tension-field membrane.
-enum class MembraneState { taut, wrinkled, slack };
+enum class MembraneState { taut,
+                           wrinkled,
+                           slack };
 
 /// Stress response of the membrane law at one Green strain ε (Voigt), per unit volume.
 struct MembraneResponse {
-  double energy_density = 0.0;                          ///< w (J/m³)
-  Eigen::Vector3d stress = Eigen::Vector3d::Zero();     ///< S = ∂w/∂ε (Pa)
-  Eigen::Matrix3d tangent = Eigen::Matrix3d::Zero();    ///< PSD Newton tangent (Pa)
+  double energy_density = 0.0;                        ///< w (J/m³)
+  Eigen::Vector3d stress = Eigen::Vector3d::Zero();   ///< S = ∂w/∂ε (Pa)
+  Eigen::Matrix3d tangent = Eigen::Matrix3d::Zero();  ///< PSD Newton tangent (Pa)
   MembraneState state = MembraneState::taut;
   double wrinkle_strain = 0.0;  ///< the contraction the wrinkles take up (largest eigenvalue of P; 0 when taut)
 };

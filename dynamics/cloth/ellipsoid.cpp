@@ -52,7 +52,8 @@ SurfaceProjection project_onto_ellipsoid(const Eigen::Vector3d& a, const Eigen::
   for (int it = 0; it < 100; ++it) {
     double df = 0.0;
     const double f = secular(t, &df);
-    if (f > 0) lo = t; else hi = t;
+    if (f > 0) lo = t;
+    else hi = t;
     double next = (df < 0) ? t - f / df : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::abs(next - t) <= 1e-15 * (std::abs(t) + a2.maxCoeff())) {

@@ -26,9 +26,9 @@ RigidPose rotation_about(const Eigen::Vector3d& point, const Eigen::Vector3d& ax
 
 /// Closest point on the ellipsoid Σ yᵢ²/aᵢ² = 1 (body frame) and the signed distance.
 struct SurfaceProjection {
-  double distance = 0.0;            ///< > 0 outside, < 0 inside (m)
-  Eigen::Vector3d closest;          ///< closest surface point (body frame)
-  Eigen::Vector3d normal;           ///< outward unit normal there (body frame) = ∇ of the distance
+  double distance = 0.0;    ///< > 0 outside, < 0 inside (m)
+  Eigen::Vector3d closest;  ///< closest surface point (body frame)
+  Eigen::Vector3d normal;   ///< outward unit normal there (body frame) = ∇ of the distance
 };
 
 /// Exact Euclidean projection (Lagrange parameter t solves Σ (aᵢyᵢ/(t+aᵢ²))² = 1 by safeguarded

@@ -10,12 +10,12 @@
 namespace predyn::cloth {
 
 struct FabricMaterial {
-  double young_warp = 1.2e6;   ///< E₁ (Pa), along the pattern's u axis
-  double young_weft = 1.2e6;   ///< E₂ (Pa), along the pattern's v axis
-  double shear = 1.0e5;        ///< G₁₂ (Pa)
+  double young_warp = 1.2e6;       ///< E₁ (Pa), along the pattern's u axis
+  double young_weft = 1.2e6;       ///< E₂ (Pa), along the pattern's v axis
+  double shear = 1.0e5;            ///< G₁₂ (Pa)
   double poisson_warp_weft = 0.3;  ///< ν₁₂ (strain in weft per strain in warp under warp load)
-  double thickness = 1.0e-3;   ///< t (m)
-  double density = 436.0;      ///< ρ (kg/m³)
+  double thickness = 1.0e-3;       ///< t (m)
+  double density = 436.0;          ///< ρ (kg/m³)
   /// Bending stiffness multiplier (1 = plate law); lets tests switch bending off (0).
   double bending_scale = 1.0;
   /// Hinge rest angles from the initial mesh shape (true: a sewn tube is unstressed as a tube) or

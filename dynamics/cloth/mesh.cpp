@@ -62,7 +62,7 @@ std::vector<Hinge> build_hinges(const ClothMesh& mesh) {
   for (const auto& [edge, first] : directed) {
     if (edge.first > edge.second) continue;  // each undirected edge once
     const auto other = directed.find({edge.second, edge.first});
-    if (other == directed.end()) continue;   // boundary edge
+    if (other == directed.end()) continue;  // boundary edge
     hinges.push_back({edge.first, edge.second, first.second, other->second.second, first.first, other->second.first});
   }
   return hinges;
@@ -107,9 +107,10 @@ ClothMesh make_sheet(const Vec3& origin, const Vec3& u_axis, const Vec3& v_axis,
 ClothMesh make_tube(const Vec3& start, const Vec3& axis, const Vec3& radial0, double radius, double length,
                     int around, int rings) {
   if (around < 3 || rings < 2 || !(radius > 0) || !(length > 0))
-    throw std::invalid_argument(fmt::format("tube: need radius > 0 ({}), length > 0 ({}), ≥ 3 nodes around ({}) and "
-                                            "≥ 2 rings ({})",
-                                            radius, length, around, rings));
+    throw std::invalid_argument(fmt::format(
+        "tube: need radius > 0 ({}), length > 0 ({}), ≥ 3 nodes around ({}) and "
+        "≥ 2 rings ({})",
+        radius, length, around, rings));
   const Vec3 ea = axis.normalized();
   const Vec3 e1 = (radial0 - radial0.dot(ea) * ea).normalized();
   const Vec3 e2 = ea.cross(e1);

@@ -18,8 +18,8 @@ using Vec2 = Eigen::Vector2d;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
 struct ClothMesh {
-  Mat3X positions;                               ///< 3 × n, initial placement (m)
-  std::vector<std::array<int, 3>> triangles;     ///< node indices, counter-clockwise in (u, v)
+  Mat3X positions;                                     ///< 3 × n, initial placement (m)
+  std::vector<std::array<int, 3>> triangles;           ///< node indices, counter-clockwise in (u, v)
   std::vector<Eigen::Matrix<double, 2, 3>> corner_uv;  ///< per triangle: (u, v) of its three corners
 
   int num_nodes() const { return static_cast<int>(positions.cols()); }

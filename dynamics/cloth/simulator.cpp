@@ -3,8 +3,8 @@
 #include "dynamics/cloth/helper_thread.hpp"
 
 #include <cholmod.h>
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
@@ -153,7 +153,7 @@ struct ClothSimulator::Impl {
   // step data
   std::vector<RigidPose> pose_now, pose_prev;
   Mat3X x_hat, f_ext;
-  bool drag_fallback = false;  // this step retried with the proximal term at its start
+  bool drag_fallback = false;   // this step retried with the proximal term at its start
   double inertia_weight = 0.0;  // 1/h² (0: none)
   double slip_scale = 0.0;      // ε of this step's friction smoothing (ContactParameters::slip_speed)
   double last_dt = 0.02;
@@ -338,7 +338,7 @@ struct ClothSimulator::Impl {
     for (int j = 0; j < dim; ++j)  // L y = b (unit diagonal)
       for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q) x[li[q]] -= lx[q] * x[j];
     for (int j = 0; j < dim; ++j) x[j] /= lx[lp[j]];  // D z = y
-    for (int j = dim - 1; j >= 0; --j)  // Lᵀ x = z
+    for (int j = dim - 1; j >= 0; --j)                // Lᵀ x = z
       for (int q = lp[j] + 1; q < lp[j] + lnz[j]; ++q) x[j] -= lx[q] * x[li[q]];
     return x;
   }
@@ -474,9 +474,8 @@ ClothSimulator::ClothSimulator(ClothModel model) : model_(std::move(model)), imp
     m.constrained[i] = model_.constraints[i].rule != NodeRule::free && model_.constraints[i].rule != NodeRule::in_plane;
   m.seam_stiffness = 1e3 * m.q(0, 0) * model_.material.thickness;
   const Factorization fk = model_.solver.factorization;
-  m.build_pattern(mesh, model_.belts, fk == Factorization::automatic    ? CHOLMOD_AUTO
-                        : fk == Factorization::supernodal ? CHOLMOD_SUPERNODAL
-                                                          : CHOLMOD_SIMPLICIAL);
+  m.build_pattern(mesh, model_.belts, fk == Factorization::automatic ? CHOLMOD_AUTO : fk == Factorization::supernodal ? CHOLMOD_SUPERNODAL
+                                                                                                                      : CHOLMOD_SIMPLICIAL);
   m.initial = mesh.positions;
   x_ = mesh.positions;
   x_prev_ = x_;

@@ -51,21 +51,25 @@ struct BodyMotion {
 /// Takes precedence over a BodyMotion of the same body.
 struct SampledBodyMotion {
   int body = -1;
-  std::vector<double> times;      ///< s, strictly increasing
-  std::vector<RigidPose> poses;   ///< world pose of the ellipsoid's frame at each time
+  std::vector<double> times;          ///< s, strictly increasing
+  std::vector<RigidPose> poses;       ///< world pose of the ellipsoid's frame at each time
   RigidPose pose_at(double t) const;  ///< allocation-free (binary search)
 };
 
 /// in_plane: the node keeps its rest coordinate along `normal` and moves freely across it — a seam
 /// sewn to the body holds the garment's axial position but lets the ring drop, rotate and ovalize
 /// (a stiff penalty ½ k ((x − x₀)·n)², k = 10³ × the membrane stiffness Q₁₁ t; not eliminated).
-enum class NodeRule { free, fixed, attached, path, in_plane };
+enum class NodeRule { free,
+                      fixed,
+                      attached,
+                      path,
+                      in_plane };
 
 struct NodeConstraint {
   NodeRule rule = NodeRule::free;
-  int body = -1;                                        ///< attached: moves rigidly with this body
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   ///< path: x(t) = x(0) + velocity · t
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();    ///< in_plane: the held direction (unit)
+  int body = -1;                                       ///< attached: moves rigidly with this body
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< path: x(t) = x(0) + velocity · t
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   ///< in_plane: the held direction (unit)
 };
 
 struct ContactParameters {
@@ -78,16 +82,19 @@ struct ContactParameters {
   /// creep grows with the number of steps, with ε ∝ h its rate (< slip_speed) does not depend on
   /// the step (the IPC choice of a velocity scale).
   double slip_speed = 0.0;
-  double offset = 0.0;              ///< δ (m): contact starts at this distance from the surface
+  double offset = 0.0;  ///< δ (m): contact starts at this distance from the surface
 };
 
-enum class Integration { quasi_static, backward_euler };
+enum class Integration { quasi_static,
+                         backward_euler };
 /// CHOLMOD factor kind: automatic lets CHOLMOD choose (supernodal once flops per factor entry make
 /// dense column blocks pay off), else forced. Default simplicial: it refactorizes in place with no
 /// allocation; the supernodal factorization allocates its workspace on each call, but with OpenBLAS
 /// it made the 2,160-node tension-field sleeve ≈ 3.7× faster, 33 vs 122 s in one comparison (sleeve_fine.yaml uses it;
 /// predyn cloth keeps CHOLMOD's OpenMP regions serial, see cloth_command.cpp).
-enum class Factorization { automatic, simplicial, supernodal };
+enum class Factorization { automatic,
+                           simplicial,
+                           supernodal };
 
 /// Where the quasi-static steps' proximal term m/2h²|x − x̂|² is centred.
 /// * recentred (default): x̂ is the current Newton iterate, so the term only damps Newton's steps
@@ -98,7 +105,8 @@ enum class Factorization { automatic, simplicial, supernodal };
 ///   doubled it from 57 to 228 steps. Kept to reproduce results computed with it.
 /// A recentred step that fails is retried once step_start before it is halved
 /// (StepReport::drag_fallbacks counts those).
-enum class ProximalCentre { recentred, step_start };
+enum class ProximalCentre { recentred,
+                            step_start };
 
 struct SolverOptions {
   Integration integration = Integration::quasi_static;
@@ -108,11 +116,11 @@ struct SolverOptions {
   /// decreasing scales show how much of a result is drag (docs/cloth.md, pants).
   double proximal_scale = 1.0;
   int max_newton_iterations = 60;
-  double force_tolerance = 1e-6;   ///< N: ‖∂Π/∂x‖∞ over free nodes at convergence
-  int max_lag_iterations = 4;      ///< friction normal-force re-lagging passes per step
-  double lag_tolerance = 1e-3;     ///< relative change of the normal forces that ends the lagging
-  int max_step_halvings = 4;       ///< a failed step is retried as two half steps, this deep
-  double max_step_length = 0.02;   ///< m: largest nodal move of one Newton step (0 = no cap)
+  double force_tolerance = 1e-6;     ///< N: ‖∂Π/∂x‖∞ over free nodes at convergence
+  int max_lag_iterations = 4;        ///< friction normal-force re-lagging passes per step
+  double lag_tolerance = 1e-3;       ///< relative change of the normal forces that ends the lagging
+  int max_step_halvings = 4;         ///< a failed step is retried as two half steps, this deep
+  double max_step_length = 0.02;     ///< m: largest nodal move of one Newton step (0 = no cap)
   double self_contact_distance = 0;  ///< m; 0 = max(2t, ¼ mean edge length)
   Factorization factorization = Factorization::simplicial;
   MembraneHessian membrane_hessian = MembraneHessian::tension_only;  ///< Newton's membrane Hessian (elements.hpp)
@@ -155,11 +163,11 @@ struct ClothModel {
   ClothMesh mesh;
   FabricMaterial material;
   std::vector<Ellipsoid> bodies;
-  std::vector<BodyMotion> motions;          ///< at most one per body; bodies without one stay put
+  std::vector<BodyMotion> motions;                 ///< at most one per body; bodies without one stay put
   std::vector<SampledBodyMotion> sampled_motions;  ///< at most one per body (pants on walking legs)
-  std::vector<NodeConstraint> constraints;  ///< per node (empty = all free)
-  std::vector<Belt> belts;                  ///< waist belts (constant-tension cables)
-  Mat3X applied_forces;                     ///< 3 × n constant nodal forces (N); empty = none
+  std::vector<NodeConstraint> constraints;         ///< per node (empty = all free)
+  std::vector<Belt> belts;                         ///< waist belts (constant-tension cables)
+  Mat3X applied_forces;                            ///< 3 × n constant nodal forces (N); empty = none
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
   ContactParameters contact;
   SolverOptions solver;
@@ -187,13 +195,13 @@ struct StepReport {
   /// Steps (or half steps) that converged only with the proximal term centred at their start, i.e.
   /// with its drag (ProximalCentre::recentred falls back to it before halving a step)
   int drag_fallbacks = 0;
-  int factorizations = 0;                ///< numeric factorizations (Newton steps may reuse one)
-  double residual = 0.0;                 ///< final ‖∂Π/∂x‖∞ (N)
+  int factorizations = 0;  ///< numeric factorizations (Newton steps may reuse one)
+  double residual = 0.0;   ///< final ‖∂Π/∂x‖∞ (N)
   double membrane_energy = 0.0, bending_energy = 0.0, contact_energy = 0.0, gravity_energy = 0.0;
   double friction_dissipation_potential = 0.0;
   Eigen::Vector3d normal_force = Eigen::Vector3d::Zero();    ///< Σ normal contact forces on the garment (N)
   Eigen::Vector3d friction_force = Eigen::Vector3d::Zero();  ///< Σ friction forces on the garment (N)
-  double max_penetration = 0.0;          ///< m (≥ 0)
+  double max_penetration = 0.0;                              ///< m (≥ 0)
   int contact_nodes = 0, sliding_nodes = 0;
   int self_contact_pairs = 0;            ///< node pairs closer than the self-contact distance
   double self_contact_min_distance = 0;  ///< m, among non-neighbouring node pairs within about twice the threshold (∞: none)

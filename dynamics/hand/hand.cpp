@@ -35,8 +35,7 @@ std::pair<int, double> worst_entry(const VecX& r) {
 // ------------------------------------------------------------------------------------------------
 HandModel::HandModel(Model model, std::vector<std::string> finger_names, std::vector<int> joint_finger,
                      std::vector<Contact> contacts)
-    : model_(std::move(model)), finger_names_(std::move(finger_names)), joint_finger_(std::move(joint_finger)),
-      contacts_(std::move(contacts)) {
+    : model_(std::move(model)), finger_names_(std::move(finger_names)), joint_finger_(std::move(joint_finger)), contacts_(std::move(contacts)) {
   if (static_cast<int>(joint_finger_.size()) != model_.nq)
     throw std::invalid_argument(fmt::format("hand: {} finger assignments for {} joints", joint_finger_.size(), model_.nq));
   const int nf = static_cast<int>(finger_names_.size());
@@ -73,8 +72,7 @@ int HandModel::finger_index(const std::string& name) const {
 
 // ------------------------------------------------------------------------------------------------
 HandStatics::HandStatics(const HandModel& hand, StaticsOptions options)
-    : hand_(hand), options_(options), data_(hand.model()), q_(VecX::Zero(hand.nq())),
-      normal_map_(MatX::Zero(hand.nq(), hand.num_contacts())), residual_(hand.nq()) {
+    : hand_(hand), options_(options), data_(hand.model()), q_(VecX::Zero(hand.nq())), normal_map_(MatX::Zero(hand.nq(), hand.num_contacts())), residual_(hand.nq()) {
   set_posture(q_);
 }
 
@@ -159,9 +157,7 @@ int count_unknowns(const std::vector<RecoveryContact>& contacts) {
 }  // namespace
 
 ForceRecovery::ForceRecovery(const HandModel& hand, std::vector<RecoveryContact> contacts, RecoveryOptions options)
-    : hand_(hand), contacts_(std::move(contacts)), options_(options), num_unknowns_(count_unknowns(contacts_)),
-      svd_(hand.nq(), std::max(1, num_unknowns_), Eigen::ComputeThinU | Eigen::ComputeThinV),
-      nnls_(options.nonnegative ? num_unknowns_ : 0) {
+    : hand_(hand), contacts_(std::move(contacts)), options_(options), num_unknowns_(count_unknowns(contacts_)), svd_(hand.nq(), std::max(1, num_unknowns_), Eigen::ComputeThinU | Eigen::ComputeThinV), nnls_(options.nonnegative ? num_unknowns_ : 0) {
   for (const auto& c : contacts_) {
     if (c.joint < 0 || c.joint >= hand.nq())
       throw std::invalid_argument(fmt::format("force recovery: contact '{}' on joint index {} (model has {})", c.name,
@@ -199,7 +195,7 @@ const MatX& ForceRecovery::contact_map(const HandStatics& st) {
     const Vec4 x = d.A[c.joint] * homogeneous(c.local);
     const Vec3 n = d.A[c.joint].topLeftCorner<3, 3>() * c.normal;
     for (int k = c.joint; k >= 0; k = model.joints[k].parent) {
-      if (row_mask_[k] == 0.0) continue;  // torque not matched: the row stays zero
+      if (row_mask_[k] == 0.0) continue;       // torque not matched: the row stays zero
       const Vec3 v = d.Z[k].topRows<3>() * x;  // ∂x/∂q_k
       switch (c.model) {
         case ContactModel::Normal: map_(k, o) = n.dot(v); break;

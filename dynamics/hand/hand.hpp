@@ -86,17 +86,17 @@ struct Load {
 
 /// Outcome of the paper's distal-to-proximal recursion.
 struct RecursionReport {
-  bool singular = false;         ///< a pivot lever arm was below tolerance (its force is NaN)
-  int singular_contact = -1;     ///< the first such contact
-  double smallest_pivot = 0.0;   ///< min_c |B_{j_c c}|, m
-  double residual_norm = 0.0;    ///< ‖τ − B f‖ over all joints, N m
-  int worst_joint = -1;          ///< joint of the largest residual
-  bool reproducible = false;     ///< residual ≤ tolerance · max(1, ‖τ‖)
+  bool singular = false;        ///< a pivot lever arm was below tolerance (its force is NaN)
+  int singular_contact = -1;    ///< the first such contact
+  double smallest_pivot = 0.0;  ///< min_c |B_{j_c c}|, m
+  double residual_norm = 0.0;   ///< ‖τ − B f‖ over all joints, N m
+  int worst_joint = -1;         ///< joint of the largest residual
+  bool reproducible = false;    ///< residual ≤ tolerance · max(1, ‖τ‖)
 };
 
 struct StaticsOptions {
-  double lever_tolerance = 1e-6;       ///< m: smaller pivots are singular
-  double residual_tolerance = 1e-9;    ///< relative to max(1, ‖τ‖)
+  double lever_tolerance = 1e-6;     ///< m: smaller pivots are singular
+  double residual_tolerance = 1e-9;  ///< relative to max(1, ‖τ‖)
 };
 
 /// Preallocated workspace for one hand: set the posture once, then evaluate any number of load sets.
@@ -152,25 +152,25 @@ struct RecoveryContact {
 
 struct RecoveryReport {
   int unknowns = 0;
-  int rank = 0;                   ///< numerical rank of the contact map
-  bool determined = false;        ///< rank == unknowns: the forces are unique
+  int rank = 0;             ///< numerical rank of the contact map
+  bool determined = false;  ///< rank == unknowns: the forces are unique
   /// Extreme singular values of the contact map — exact from the SVD path or with exact_singular_values;
   /// otherwise those of the block path's pieces (finger blocks and the wrist block after elimination):
   /// σ_min is 0 (or the dropped value) exactly when the map is rank deficient, σ_max within a small factor.
   double sigma_max = 0.0, sigma_min = 0.0;
   bool sigma_exact = false;
-  double residual_norm = 0.0;     ///< ‖τ − B x‖, N m
+  double residual_norm = 0.0;  ///< ‖τ − B x‖, N m
   int worst_joint = -1;
-  bool reproducible = false;      ///< residual ≤ tolerance · max(1, ‖τ‖)
-  bool nonnegative = false;       ///< solved by NNLS (normal magnitudes ≥ 0)
+  bool reproducible = false;  ///< residual ≤ tolerance · max(1, ‖τ‖)
+  bool nonnegative = false;   ///< solved by NNLS (normal magnitudes ≥ 0)
   int nnls_iterations = 0;
   bool nnls_converged = true;
 };
 
 struct RecoveryOptions {
-  bool nonnegative = false;           ///< Normal unknowns ≥ 0 (needs every contact Normal)
-  double rank_tolerance = 1e-9;       ///< σ_i ≤ tol · σ_max counts as zero (never divided by)
-  double residual_tolerance = 1e-9;   ///< relative to max(1, ‖τ‖)
+  bool nonnegative = false;          ///< Normal unknowns ≥ 0 (needs every contact Normal)
+  double rank_tolerance = 1e-9;      ///< σ_i ≤ tol · σ_max counts as zero (never divided by)
+  double residual_tolerance = 1e-9;  ///< relative to max(1, ‖τ‖)
   int max_nnls_iterations = 200;
   /// The joints whose torques are matched (empty: all). The paper solves each finger on its own joints
   /// (τ^j); with the wrist rows included, a fingertip force along a straight finger is observable

@@ -48,7 +48,6 @@ int point_named(const YamlReader& r, const Model& model, const YAML::Node& n, co
 
 }  // namespace
 
-
 // ------------------------------------------------------------------------------------------------
 std::unique_ptr<HandModel> load_hand(const std::string& path) {
   const YamlReader r(path);
@@ -159,7 +158,11 @@ std::vector<Load> read_loads_from_string(const std::string& text, const std::str
       link_frame = f == "link";
     }
     // Targets: (joint, local, contact index or −1).
-    struct Target { int joint; Vec3 local; int contact; };
+    struct Target {
+      int joint;
+      Vec3 local;
+      int contact;
+    };
     std::vector<Target> targets;
     if (l["point"]) {
       const int p = point_named(r, model, l["point"], "load point");
@@ -167,7 +170,8 @@ std::vector<Load> read_loads_from_string(const std::string& text, const std::str
       targets.push_back({model.points[p].joint, model.points[p].position, c});
       if (normal && c < 0)
         r.fail(l["point"], fmt::format("load point '{}': normal_force needs a contact point with a normal "
-                                       "(listed in the hand's contacts)", model.points[p].name));
+                                       "(listed in the hand's contacts)",
+                                       model.points[p].name));
     } else if (l["link"]) {
       if (normal) r.fail(l, "load: normal_force needs a contact point ('point', 'contacts' or 'finger'), not 'link'");
       const int j = joint_named(r, model, l["link"], "load link");
@@ -250,8 +254,7 @@ VecX read_torques_csv_from_string(const std::string& text, const std::string& fi
       continue;
     }
     if (static_cast<int>(fields.size()) != header_fields)
-      throw InputError(file, line_no, 1, fmt::format("expected {} comma-separated fields as in the header, got {}",
-                                                     header_fields, fields.size()));
+      throw InputError(file, line_no, 1, fmt::format("expected {} comma-separated fields as in the header, got {}", header_fields, fields.size()));
     const auto& [jname, jcol] = fields[joint_col];
     const int j = model.joint_index(jname);
     if (j < 0) throw InputError(file, line_no, jcol, fmt::format("unknown joint '{}' of model '{}'", jname, model.name));

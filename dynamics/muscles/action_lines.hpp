@@ -28,7 +28,8 @@
 
 namespace predyn::muscles {
 
-enum class ObstacleShape { Sphere, Cylinder };
+enum class ObstacleShape { Sphere,
+                           Cylinder };
 
 /// A point fixed in the frame of `joint` (−1: the world).
 struct PathPoint {
@@ -39,30 +40,30 @@ struct PathPoint {
 struct Obstacle {
   std::string name;
   ObstacleShape shape = ObstacleShape::Sphere;
-  int joint = -1;                     ///< segment carrying it (−1: world)
-  Vec3 centre = Vec3::Zero();         ///< in the joint frame
-  Mat3 axes = Mat3::Identity();       ///< in the joint frame; column 2 is the cylinder axis / sphere hint
+  int joint = -1;                ///< segment carrying it (−1: world)
+  Vec3 centre = Vec3::Zero();    ///< in the joint frame
+  Mat3 axes = Mat3::Identity();  ///< in the joint frame; column 2 is the cylinder axis / sphere hint
   double radius = 0.0;
-  double half_length = 0.0;           ///< cylinder only
-  int direction = 1;                  ///< cylinder only: +1 turns about +axis from origin to insertion
-  bool strict_side = false;           ///< cylinder only: the line never passes on the other side (wrapping.hpp)
+  double half_length = 0.0;  ///< cylinder only
+  int direction = 1;         ///< cylinder only: +1 turns about +axis from origin to insertion
+  bool strict_side = false;  ///< cylinder only: the line never passes on the other side (wrapping.hpp)
 };
 
 struct ActionLine {
-  std::string name;                   ///< e.g. "glut_max1_r"
-  std::string muscle;                 ///< the muscle it belongs to (several lines per wide muscle)
-  std::vector<PathPoint> points;      ///< origin, via points, insertion (≥ 2)
-  std::vector<int> span_obstacle;     ///< per span (points.size() − 1): obstacle index or −1
+  std::string name;                ///< e.g. "glut_max1_r"
+  std::string muscle;              ///< the muscle it belongs to (several lines per wide muscle)
+  std::vector<PathPoint> points;   ///< origin, via points, insertion (≥ 2)
+  std::vector<int> span_obstacle;  ///< per span (points.size() − 1): obstacle index or −1
 
   // ---- derived by MuscleSet::finalize ----
-  std::vector<int> bodies;            ///< distinct segments (joints, −1 world) carrying anchors
-  std::vector<int> point_body;        ///< index into bodies of each point
-  std::vector<int> span_body;         ///< index into bodies of each span's obstacle (−1 if none)
-  std::vector<int> dofs;              ///< spanned degrees of freedom (moment arms reported for these)
-  std::vector<std::uint32_t> dof_mask;///< per dof: bit b set if it moves bodies[b]
-  int span_offset = 0;                ///< first wrap slot in MuscleData::wraps
-  int point_offset = 0;               ///< first slot in MuscleData::points
-  int arm_offset = 0;                 ///< first slot in MuscleData::moment_arm
+  std::vector<int> bodies;              ///< distinct segments (joints, −1 world) carrying anchors
+  std::vector<int> point_body;          ///< index into bodies of each point
+  std::vector<int> span_body;           ///< index into bodies of each span's obstacle (−1 if none)
+  std::vector<int> dofs;                ///< spanned degrees of freedom (moment arms reported for these)
+  std::vector<std::uint32_t> dof_mask;  ///< per dof: bit b set if it moves bodies[b]
+  int span_offset = 0;                  ///< first wrap slot in MuscleData::wraps
+  int point_offset = 0;                 ///< first slot in MuscleData::points
+  int arm_offset = 0;                   ///< first slot in MuscleData::moment_arm
 };
 
 /// An immutable set of action lines for one model.
@@ -87,14 +88,14 @@ class MuscleSet {
 struct MuscleData {
   explicit MuscleData(const MuscleSet& set);
 
-  VecX length;                         ///< L per line, m
-  VecX moment_arm;                     ///< r = −∂L/∂q_k per (line, spanned dof), flat (see ActionLine)
-  std::vector<Vec3> points;            ///< world positions of every path point
-  std::vector<WrapResult> wraps;       ///< per span (engaged = false when it has no obstacle)
+  VecX length;                                    ///< L per line, m
+  VecX moment_arm;                                ///< r = −∂L/∂q_k per (line, spanned dof), flat (see ActionLine)
+  std::vector<Vec3> points;                       ///< world positions of every path point
+  std::vector<WrapResult> wraps;                  ///< per span (engaged = false when it has no obstacle)
   std::vector<Vec3> origin_pull, insertion_pull;  ///< unit directions of pull on origin / insertion segment
-  std::vector<std::uint8_t> status;    ///< per line: OR of the Status flags of its wraps
-  std::vector<Vec3> obstacle_centre;   ///< world
-  std::vector<Mat3> obstacle_axes;     ///< world
+  std::vector<std::uint8_t> status;               ///< per line: OR of the Status flags of its wraps
+  std::vector<Vec3> obstacle_centre;              ///< world
+  std::vector<Mat3> obstacle_axes;                ///< world
 };
 
 /// Paths, lengths, directions of pull and moment arms of every line. Needs forward_kinematics

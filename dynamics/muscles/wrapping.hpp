@@ -51,15 +51,15 @@ inline constexpr std::uint8_t off_cylinder_end = 8;  ///< cylinder: a tangent po
 /// The result of wrapping one straight span P → Q over one obstacle (world or obstacle coordinates,
 /// whichever the inputs were in).
 struct WrapResult {
-  bool engaged = false;      ///< the path touches the obstacle (else it is the straight segment)
+  bool engaged = false;  ///< the path touches the obstacle (else it is the straight segment)
   std::uint8_t status = Status::ok;
-  double length = 0.0;       ///< total length P → T₁ → (arc) → T₂ → Q
-  double arc_length = 0.0;   ///< length on the surface (0 when not engaged)
-  Vec3 t1 = Vec3::Zero();    ///< first tangent point (= Q when not engaged, so P → t1 is the first segment)
-  Vec3 t2 = Vec3::Zero();    ///< second tangent point (= Q when not engaged)
+  double length = 0.0;      ///< total length P → T₁ → (arc) → T₂ → Q
+  double arc_length = 0.0;  ///< length on the surface (0 when not engaged)
+  Vec3 t1 = Vec3::Zero();   ///< first tangent point (= Q when not engaged, so P → t1 is the first segment)
+  Vec3 t2 = Vec3::Zero();   ///< second tangent point (= Q when not engaged)
   // Arc parametrisation for display: x(τ) = centre + R (cos(τθ) u + sin(τθ) v) + τ rise, τ ∈ [0, 1].
   Vec3 arc_centre = Vec3::Zero(), arc_u = Vec3::Zero(), arc_v = Vec3::Zero(), arc_rise = Vec3::Zero();
-  double arc_angle = 0.0;    ///< θ, radians
+  double arc_angle = 0.0;  ///< θ, radians
   double radius = 0.0;
 };
 

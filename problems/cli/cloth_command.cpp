@@ -17,11 +17,12 @@ int run_cloth(const ClothCommandOptions& options, std::ostream& out, std::ostrea
                        res.steps_done, dir);
     return 1;
   }
-  out << fmt::format("cloth {}: {} steps to {:.1f}°, peak resisting torque {:.4f} N·m, final {:.4f} N·m, slide {:+.1f} mm, "
-                     "{} Newton iterations, {:.2f} s (factorization {:.0f} %); results in {}\n",
-                     sc.name, res.steps_done, res.final_angle_deg, res.peak_torque, res.final_torque, res.final_slide * 1e3,
-                     res.newton_iterations, res.seconds, 100.0 * res.factorization_seconds / std::max(1e-12, res.seconds),
-                     dir);
+  out << fmt::format(
+      "cloth {}: {} steps to {:.1f}°, peak resisting torque {:.4f} N·m, final {:.4f} N·m, slide {:+.1f} mm, "
+      "{} Newton iterations, {:.2f} s (factorization {:.0f} %); results in {}\n",
+      sc.name, res.steps_done, res.final_angle_deg, res.peak_torque, res.final_torque, res.final_slide * 1e3,
+      res.newton_iterations, res.seconds, 100.0 * res.factorization_seconds / std::max(1e-12, res.seconds),
+      dir);
   return 0;
 }
 

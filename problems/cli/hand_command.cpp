@@ -6,15 +6,15 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "dynamics/hand/hand_io.hpp"
 #include "dynamics/input_error.hpp"
 #include "dynamics/points.hpp"
-#include "problems/common/atomic_file.hpp"
-#include "problems/hand/hand_grasp.hpp"
-#include "dynamics/hand/hand_io.hpp"
-#include "problems/common/problem_file.hpp"
 #include "problems/cli/solve_command.hpp"
-#include "solvers/solver.hpp"
+#include "problems/common/atomic_file.hpp"
+#include "problems/common/problem_file.hpp"
+#include "problems/hand/hand_grasp.hpp"
 #include "problems/tasks.hpp"
+#include "solvers/solver.hpp"
 
 #include <Eigen/SVD>
 
@@ -203,12 +203,15 @@ int run_hand_forces(const HandCommandOptions& o, std::ostream& out, std::ostream
       j["pulling_contacts"] = negative;  // a negative normal force would pull on the object
       ok = rep.reproducible;
       if (rep.singular)
-        verdict = fmt::format("SINGULAR: contact {} has a lever arm below tolerance about its joint; its force is not "
-                              "determined (never divided through)", hand->contacts()[rep.singular_contact].name);
+        verdict = fmt::format(
+            "SINGULAR: contact {} has a lever arm below tolerance about its joint; its force is not "
+            "determined (never divided through)",
+            hand->contacts()[rep.singular_contact].name);
       else if (!rep.reproducible)
-        verdict = fmt::format("NOT REPRODUCIBLE by normal contact forces: residual {:.3g} N m, worst at {} "
-                              "(e.g. an abduction torque that normal forces cannot produce)",
-                              rep.residual_norm, hand->model().joints[rep.worst_joint].name);
+        verdict = fmt::format(
+            "NOT REPRODUCIBLE by normal contact forces: residual {:.3g} N m, worst at {} "
+            "(e.g. an abduction torque that normal forces cannot produce)",
+            rep.residual_norm, hand->model().joints[rep.worst_joint].name);
       else
         verdict = fmt::format("torques reproduced exactly (residual {:.2e} N m){}", rep.residual_norm,
                               negative ? "; some normal forces are negative (pulling)" : "");
@@ -271,9 +274,11 @@ int run_hand_forces(const HandCommandOptions& o, std::ostream& out, std::ostream
       j["contacts"] = cj;
       ok = rep.reproducible && rep.determined && (!rep.nonnegative || rep.nnls_converged);
       if (!rep.determined)
-        verdict = fmt::format("RANK DEFICIENT (singular posture or too many unknowns): rank {} of {} unknowns, "
-                              "sigma_min/sigma_max = {:.2e}; the minimum-norm forces are reported", rep.rank,
-                              rep.unknowns, rep.sigma_max > 0 ? rep.sigma_min / rep.sigma_max : 0.0);
+        verdict = fmt::format(
+            "RANK DEFICIENT (singular posture or too many unknowns): rank {} of {} unknowns, "
+            "sigma_min/sigma_max = {:.2e}; the minimum-norm forces are reported",
+            rep.rank,
+            rep.unknowns, rep.sigma_max > 0 ? rep.sigma_min / rep.sigma_max : 0.0);
       else if (!rep.reproducible)
         verdict = fmt::format("NOT REPRODUCIBLE exactly: least-squares residual {:.3g} N m, worst at {}", rep.residual_norm,
                               hand->model().joints[rep.worst_joint].name);
@@ -370,16 +375,14 @@ int run_hand_grasp(const std::string& path, const std::string& out_dir, bool qui
       const Joint& jt = hand.model().joints[j];
       const double ratio = tau[j] / limit_toward(jt, tau[j]);
       if (std::abs(ratio) > worst_ratio) worst_ratio = std::abs(ratio), worst = j;
-      joints.push_back({{"joint", jt.name}, {"finger", hand.finger_names()[hand.finger_of_joint(j)]}, {"angle_deg", q[j] * 180 / M_PI},
-                        {"torque", tau[j]}, {"limit", limit_toward(jt, tau[j])}, {"ratio", ratio}});
+      joints.push_back({{"joint", jt.name}, {"finger", hand.finger_names()[hand.finger_of_joint(j)]}, {"angle_deg", q[j] * 180 / M_PI}, {"torque", tau[j]}, {"limit", limit_toward(jt, tau[j])}, {"ratio", ratio}});
     }
     ordered_json g;
     g["problem_file"] = path;
     g["status"] = solved ? "solved" : "failed";
     g["objective"] = setup->objective == "squares" ? "sum_i (tau_i/tau_max,i)^2" : "max_i |tau_i|/tau_max,i";
     g["objective_value"] = r.objective;
-    g["object"] = {{"shape", obj.shape_name()}, {"mass", obj.mass},
-                   {"position", {obj.position.x(), obj.position.y(), obj.position.z()}}};
+    g["object"] = {{"shape", obj.shape_name()}, {"mass", obj.mass}, {"position", {obj.position.x(), obj.position.y(), obj.position.z()}}};
     if (obj.shape == hand::GraspObject::Shape::Box) {
       g["object"]["size"] = {2 * obj.half_size.x(), 2 * obj.half_size.y(), 2 * obj.half_size.z()};
       g["object"]["x_axis"] = {obj.rotation(0, 0), obj.rotation(1, 0), obj.rotation(2, 0)};
@@ -398,8 +401,9 @@ int run_hand_grasp(const std::string& path, const std::string& out_dir, bool qui
         {"sigma_min", sigma_min},
         {"sigma_min_measure", "smallest singular value of the grasp matrix (moment rows / torque scale)"},
         {"ferrari_canny_epsilon", eps.epsilon},
-        {"epsilon_measure", "L1 Ferrari-Canny: radius of the largest origin-centred ball in the convex hull of the "
-                            "8-edge friction-pyramid wrenches of unit normal force (moments / torque scale)"},
+        {"epsilon_measure",
+         "L1 Ferrari-Canny: radius of the largest origin-centred ball in the convex hull of the "
+         "8-edge friction-pyramid wrenches of unit normal force (moments / torque scale)"},
         {"force_closure", eps.force_closure},
         {"wrench_rank", eps.rank},
         {"weakest_direction", std::vector<double>(eps.direction.data(), eps.direction.data() + eps.direction.size())}};

@@ -74,8 +74,10 @@ int run_inverse_dynamics(const std::string& model_path, const std::string& motio
 
     write_file_atomically(out_path, format_csv(header, out));
     if (no_zmp > 0)
-      err << fmt::format("predyn: warning: {} of {} samples have a vertical ground force <= 0 (flight or free fall);"
-                         " their zmp_x, zmp_y are nan\n", no_zmp, n);
+      err << fmt::format(
+          "predyn: warning: {} of {} samples have a vertical ground force <= 0 (flight or free fall);"
+          " their zmp_x, zmp_y are nan\n",
+          no_zmp, n);
     return 0;
   } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
     err << "predyn: error: " << one_line(e.what()) << '\n';

@@ -1,22 +1,22 @@
 // predyn — the command line. Exit status: 0 success, 1 a check or solve failed (results kept),
 // 2 bad input (nothing written).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <iostream>
 
 #include "dynamics/input_error.hpp"
 #include "dynamics/model_io.hpp"
-#include "problems/common/dynamics_checks.hpp"
-#include "problems/cli/hand_command.hpp"
 #include "problems/cli/cloth_command.hpp"
+#include "problems/cli/hand_command.hpp"
 #include "problems/cli/inverse_dynamics_command.hpp"
-#include "problems/cli/muscles_command.hpp"
 #include "problems/cli/model_info.hpp"
-#include "problems/common/motion_csv.hpp"
+#include "problems/cli/muscles_command.hpp"
 #include "problems/cli/solve_command.hpp"
 #include "problems/cli/walk_command.hpp"
 #include "problems/common/data_paths.hpp"
+#include "problems/common/dynamics_checks.hpp"
+#include "problems/common/motion_csv.hpp"
 
 namespace {
 
@@ -169,9 +169,10 @@ int main(int argc, char** argv) {
       }
       const auto summary = at.empty() ? predyn::check_model_gradients(model, cg_states, cg_seed)
                                       : predyn::check_model_gradients_at(model, at, cg_seed);
-      std::cout << fmt::format("model {}: {} DOF, worst over {} {}states per quantity (worst = error / tolerance, "
-                               "passes at <= 1)\n",
-                               model.name, model.nq, summary.states, at.empty() ? "random " : "motion ");
+      std::cout << fmt::format(
+          "model {}: {} DOF, worst over {} {}states per quantity (worst = error / tolerance, "
+          "passes at <= 1)\n",
+          model.name, model.nq, summary.states, at.empty() ? "random " : "motion ");
       std::cout << predyn::format_reports(summary.worst);
       const bool ok = summary.passed();
       std::cout << (ok ? "all derivatives match finite differences and their declared sparsity\n"

@@ -79,9 +79,7 @@ std::string summary_json(const LoadedProblem& lp, const solvers::SolverOptions& 
   j["worst_constraint"] = r.worst_constraint_name.empty() ? ordered_json(nullptr) : ordered_json(r.worst_constraint_name);
   j["iterations"] = r.iterations;
   j["wall_time_s"] = r.wall_time;
-  j["evaluations"] = {{"objective", r.counts.objective},   {"gradient", r.counts.gradient},
-                      {"constraints", r.counts.constraints}, {"jacobian", r.counts.jacobian},
-                      {"hessian", r.counts.hessian}};
+  j["evaluations"] = {{"objective", r.counts.objective}, {"gradient", r.counts.gradient}, {"constraints", r.counts.constraints}, {"jacobian", r.counts.jacobian}, {"hessian", r.counts.hessian}};
   j["solver"] = r.solver.empty() ? o.solver : r.solver;
   j["hessian"] = hessian_name(o.hessian);
   ordered_json pass = ordered_json::object();
@@ -147,12 +145,13 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     write_file_atomically(json_path, summary_json(lp, o, r));
     const bool ok = solvers::succeeded(r.status);
     if (!quiet || !ok)
-      err << fmt::format("predyn: {} {}: {} ({}), objective {:.10g}, max violation {:.3g}{}, {} iterations, {:.3f} s; "
-                         "wrote {} and {}\n",
-                         ok ? "solved" : "FAILED to solve", path, solvers::to_string(r.status), r.solver_status,
-                         r.objective, r.max_violation,
-                         r.worst_constraint_name.empty() ? "" : " (worst: " + r.worst_constraint_name + ")",
-                         r.iterations, r.wall_time, csv_path, json_path);
+      err << fmt::format(
+          "predyn: {} {}: {} ({}), objective {:.10g}, max violation {:.3g}{}, {} iterations, {:.3f} s; "
+          "wrote {} and {}\n",
+          ok ? "solved" : "FAILED to solve", path, solvers::to_string(r.status), r.solver_status,
+          r.objective, r.max_violation,
+          r.worst_constraint_name.empty() ? "" : " (worst: " + r.worst_constraint_name + ")",
+          r.iterations, r.wall_time, csv_path, json_path);
     return ok ? 0 : 1;
   } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
     err << "predyn: error: " << one_line(e.what()) << '\n';
@@ -187,9 +186,10 @@ int run_check_problem_gradients(const std::string& path, int states, unsigned se
       else if (worse(r, *it)) *it = r;
     }
   }
-  out << fmt::format("problem {}: {} variables, {} constraints; whole-NLP derivative check at the initial guess and {} "
-                     "random points near it, random multipliers (worst = error / tolerance, passes at <= 1)\n",
-                     path, n, m, std::max(states, 1) - 1);
+  out << fmt::format(
+      "problem {}: {} variables, {} constraints; whole-NLP derivative check at the initial guess and {} "
+      "random points near it, random multipliers (worst = error / tolerance, passes at <= 1)\n",
+      path, n, m, std::max(states, 1) - 1);
   out << format_reports(worst);
   const bool ok = std::all_of(worst.begin(), worst.end(), [](const BlockReport& r) { return r.passed(); });
   out << (ok ? "all derivatives match finite differences and their declared sparsity\n"

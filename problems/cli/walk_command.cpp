@@ -128,25 +128,25 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
     j["stages"][s.name] = st;
   }
   j["verification"] = nlohmann::ordered_json{{"max_node_violation", v.max_node_violation},
-                       {"worst_node_constraint", v.worst_node_constraint},
-                       {"max_penetration_between_nodes_m", v.max_penetration},
-                       {"penetration_worst", v.penetration_worst},
-                       {"max_stance_slip_m", v.max_stance_slip},
-                       {"stance_slip_worst", v.stance_slip_worst},
-                       {"max_contact_lift_m", v.max_contact_lift},
-                       {"contact_lift_worst", v.contact_lift_worst},
-                       {"max_joint_limit_violation", v.max_joint_limit_violation},
-                       {"max_zmp_outside_support_m", v.max_zmp_outside},
-                       {"zmp_worst", v.zmp_worst},
-                       {"max_junction_jump_q", v.max_junction_jump_q},
-                       {"max_junction_jump_qd", v.max_junction_jump_qd},
-                       {"max_replay_deviation_rad", v.replay.deviation},
-                       {"replay_status", v.replay.status},
-                       {"replay_worst", v.replay.worst},
-                       {"max_replay_force_change_n", v.replay.max_force_change},
-                       {"replay_force_change_worst", v.replay.force_change_worst},
-                       {"max_replay_unbalanced", v.replay.max_unbalanced},
-                       {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
+                                             {"worst_node_constraint", v.worst_node_constraint},
+                                             {"max_penetration_between_nodes_m", v.max_penetration},
+                                             {"penetration_worst", v.penetration_worst},
+                                             {"max_stance_slip_m", v.max_stance_slip},
+                                             {"stance_slip_worst", v.stance_slip_worst},
+                                             {"max_contact_lift_m", v.max_contact_lift},
+                                             {"contact_lift_worst", v.contact_lift_worst},
+                                             {"max_joint_limit_violation", v.max_joint_limit_violation},
+                                             {"max_zmp_outside_support_m", v.max_zmp_outside},
+                                             {"zmp_worst", v.zmp_worst},
+                                             {"max_junction_jump_q", v.max_junction_jump_q},
+                                             {"max_junction_jump_qd", v.max_junction_jump_qd},
+                                             {"max_replay_deviation_rad", v.replay.deviation},
+                                             {"replay_status", v.replay.status},
+                                             {"replay_worst", v.replay.worst},
+                                             {"max_replay_force_change_n", v.replay.max_force_change},
+                                             {"replay_force_change_worst", v.replay.force_change_worst},
+                                             {"max_replay_unbalanced", v.replay.max_unbalanced},
+                                             {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
   j["gait"] = to_json(gait);
   try {
     fs::create_directories(opt.out_dir);
@@ -161,10 +161,11 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   out << fmt::format("walk of {} m: initial stage, {} x normal stride, final stage ({} mode), {:.2f} s\n", req.distance,
                      w.normal_repeats, w.trajectory.mode, j["duration_s"].get<double>());
   for (const SolvedStage& s : w.stages)
-    out << fmt::format("  {:<8} {:<16} objective {:.6g}  iterations {:>4}  {:.2f} s  max violation {:.2e}"
-                       "  (warm start: {} iterations, {:.2f} s)\n",
-                       s.name, solvers::to_string(s.result.status), s.result.objective, s.result.iterations,
-                       s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
+    out << fmt::format(
+        "  {:<8} {:<16} objective {:.6g}  iterations {:>4}  {:.2f} s  max violation {:.2e}"
+        "  (warm start: {} iterations, {:.2f} s)\n",
+        s.name, solvers::to_string(s.result.status), s.result.objective, s.result.iterations,
+        s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
   out << fmt::format(
       "  between nodes: penetration {:.2e} m, contact points lift {:.2e} m ({}) and slip {:.2e} m ({}), joint limits "
       "{:.2e}, ZMP outside {:.2e} m; junction jumps q {:.1e} qd {:.1e}\n",

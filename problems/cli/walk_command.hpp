@@ -11,8 +11,8 @@ namespace predyn {
 struct WalkCommandOptions {
   double distance = 5.0;
   std::optional<double> step_length, speed;
-  std::optional<std::string> mode;   ///< "seed" or "contact" (default: the stage files')
-  std::string stages_dir;            ///< folder with initial.yaml, normal.yaml, final.yaml
+  std::optional<std::string> mode;  ///< "seed" or "contact" (default: the stage files')
+  std::string stages_dir;           ///< folder with initial.yaml, normal.yaml, final.yaml
   std::string out_dir = "results/walk";
   std::optional<std::string> garment;  ///< passive joint-torque laws (passive_torque_file.hpp)
   bool quiet = false;

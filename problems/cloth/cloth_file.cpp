@@ -30,7 +30,9 @@ E one_of(const YamlReader& r, const YAML::Node& n, const std::string& what,
   size_t i = 0;
   for (const auto& [name, value] : options) {
     if (k == name) return value;
-    names += (i == 0 ? "" : i + 1 == options.size() ? " or " : ", ") + std::string(name);
+    names += (i == 0 ? "" : i + 1 == options.size() ? " or "
+                                                    : ", ") +
+             std::string(name);
     ++i;
   }
   r.fail(n, fmt::format("{}: expected {}, got '{}'", what, names, k));
@@ -172,8 +174,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   ss << in.rdbuf();
   const YamlReader r(path);
   const YAML::Node root = r.parse_document(ss.str());
-  r.allow_keys(root, {"name", "material", "garment", "bodies", "motion", "boundary", "gravity", "contact", "simulation",
-                      "output", "wearer"},
+  r.allow_keys(root, {"name", "material", "garment", "bodies", "motion", "boundary", "gravity", "contact", "simulation", "output", "wearer"},
                "garment file");
   ClothScenario sc;
   sc.file = path;
@@ -183,8 +184,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   // ---- material ----
   {
     const YAML::Node m = r.require(root, "material", "garment file");
-    r.allow_keys(m, {"young_warp", "young_weft", "shear", "poisson", "thickness", "density", "bending_scale",
-                      "compression_stiffness"}, "material");
+    r.allow_keys(m, {"young_warp", "young_weft", "shear", "poisson", "thickness", "density", "bending_scale", "compression_stiffness"}, "material");
     auto& mat = model.material;
     mat.young_warp = positive(r, r.require(m, "young_warp", "material"), "material.young_warp");
     mat.young_weft = positive(r, r.require(m, "young_weft", "material"), "material.young_weft");
@@ -197,7 +197,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
       mat.compression_stiffness = r.number(m["compression_stiffness"], "material.compression_stiffness");
       if (!(mat.compression_stiffness >= 0.0 && mat.compression_stiffness <= 1.0))
         r.fail(m["compression_stiffness"], fmt::format("material.compression_stiffness: expected a number in [0, 1] (1 = no wrinkling), got {}",
-                                                         mat.compression_stiffness));
+                                                       mat.compression_stiffness));
     }
     try {
       mat.validate();
@@ -222,7 +222,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
 
   // ---- bodies ----
   const YAML::Node bodies = wearer && !YamlReader::present(root["bodies"]) ? YAML::Load("[]")
-                                                                            : r.require(root, "bodies", "garment file");
+                                                                           : r.require(root, "bodies", "garment file");
   if (!bodies.IsSequence()) r.fail(bodies, "bodies: expected a list of ellipsoids");
   for (std::size_t k = 0; k < bodies.size(); ++k) {
     const YAML::Node b = bodies[k];
@@ -366,10 +366,7 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   // ---- simulation ----
   {
     const YAML::Node s = r.require(root, "simulation", "garment file");
-    r.allow_keys(s, {"duration", "steps", "settle_steps", "integration", "force_tolerance", "max_newton_iterations",
-                     "lag_iterations", "step_halvings", "max_step_length", "factorization", "membrane_hessian",
-                     "early_lag_tolerance_factor", "step_expansion", "project_predictor", "krylov_iterations",
-                     "krylov_tolerance", "carry_distance", "proximal_centre", "proximal_scale", "self_contact_distance"},
+    r.allow_keys(s, {"duration", "steps", "settle_steps", "integration", "force_tolerance", "max_newton_iterations", "lag_iterations", "step_halvings", "max_step_length", "factorization", "membrane_hessian", "early_lag_tolerance_factor", "step_expansion", "project_predictor", "krylov_iterations", "krylov_tolerance", "carry_distance", "proximal_centre", "proximal_scale", "self_contact_distance"},
                  "simulation");
     sc.duration = positive(r, r.require(s, "duration", "simulation"), "simulation.duration");
     sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);

@@ -33,7 +33,7 @@ struct ClothScenario {
   /// the angle reported per step, sampled over time (a wearer's joint, degrees); empty: the rotation
   /// angle of the torque body's motion
   std::vector<double> angle_times, angle_samples_deg;
-  int slide_body = -1;                ///< body along whose first axis the tracked nodes' sliding is measured
+  int slide_body = -1;  ///< body along whose first axis the tracked nodes' sliding is measured
   std::vector<int> slide_nodes;
   int frames_every = 1;
   std::vector<double> snapshot_angles_deg;  ///< write these frames in any case (closest steps)

@@ -324,9 +324,7 @@ PantsMesh make_pants(const PantsPattern& pp) {
 
 cloth::ClothMesh read_pants_garment(const YamlReader& r, const YAML::Node& p, const std::vector<cloth::Ellipsoid>& bodies) {
   const std::string where = "garment.pants";
-  r.allow_keys(p, {"waist_height", "crotch_height", "knee_height", "hem_height", "waist_radii", "seat_radii", "seat_x",
-                   "leg_y", "thigh_radii", "knee_radii", "hem_radii", "transition", "around", "seam_nodes", "waist_rings",
-                   "leg_rings", "min_clearance", "gusset_width"},
+  r.allow_keys(p, {"waist_height", "crotch_height", "knee_height", "hem_height", "waist_radii", "seat_radii", "seat_x", "leg_y", "thigh_radii", "knee_radii", "hem_radii", "transition", "around", "seam_nodes", "waist_rings", "leg_rings", "min_clearance", "gusset_width"},
                where);
   PantsPattern pp;
   auto num = [&](const char* key, double& v) {

@@ -30,8 +30,8 @@ namespace predyn {
 /// One ellipsoid carried by a joint frame of the body model.
 struct WearerSegment {
   std::string name;
-  int joint = -1;             ///< the model joint whose frame A_j carries the segment
-  cloth::Ellipsoid body;      ///< semi-axes and world pose at q = 0 (the reference posture)
+  int joint = -1;         ///< the model joint whose frame A_j carries the segment
+  cloth::Ellipsoid body;  ///< semi-axes and world pose at q = 0 (the reference posture)
 };
 
 /// A body model walking through a motion file, dressed in ellipsoids.
@@ -64,19 +64,19 @@ void add_wearer_bodies(const Wearer& wearer, cloth::ClothModel& model);
 /// Geometry of the pants (metres, world at q = 0; z up, x forward, legs at y = ±leg_y).
 struct PantsPattern {
   double waist_height = 1.02, crotch_height = 0.82, hem_height = 0.12;
-  Eigen::Vector2d waist_radii{0.13, 0.17};   ///< x (front-back), y (side) semi-axes of the waist ellipse
-  Eigen::Vector2d seat_radii{0.13, 0.18};    ///< at the crotch level
-  double seat_x = 0.0;                        ///< x of the waist/seat centre
-  double leg_y = 0.085;                       ///< |y| of the leg centres (the hip joint centres)
-  Eigen::Vector2d thigh_radii{0.09, 0.08};    ///< leg ellipse once the crotch transition ends
+  Eigen::Vector2d waist_radii{0.13, 0.17};  ///< x (front-back), y (side) semi-axes of the waist ellipse
+  Eigen::Vector2d seat_radii{0.13, 0.18};   ///< at the crotch level
+  double seat_x = 0.0;                      ///< x of the waist/seat centre
+  double leg_y = 0.085;                     ///< |y| of the leg centres (the hip joint centres)
+  Eigen::Vector2d thigh_radii{0.09, 0.08};  ///< leg ellipse once the crotch transition ends
   Eigen::Vector2d knee_radii{0.07, 0.065};
   Eigen::Vector2d hem_radii{0.075, 0.075};
   double knee_height = 0.50;
-  double transition = 0.10;                   ///< m below the crotch over which the D-shaped leg top becomes an ellipse
-  int around = 24;                            ///< nodes around the waist (even); each leg has around/2 + 1 + seam nodes
-  int seam_nodes = 3;                         ///< nodes of each row of the crotch gusset (front/back centres excluded)
-  double gusset_width = 0.02;                 ///< m, width of the flat crotch strip between the legs' top rings
-  int waist_rings = 4, leg_rings = 15;        ///< rings from waist to crotch (incl. both), below the crotch per leg
+  double transition = 0.10;             ///< m below the crotch over which the D-shaped leg top becomes an ellipse
+  int around = 24;                      ///< nodes around the waist (even); each leg has around/2 + 1 + seam nodes
+  int seam_nodes = 3;                   ///< nodes of each row of the crotch gusset (front/back centres excluded)
+  double gusset_width = 0.02;           ///< m, width of the flat crotch strip between the legs' top rings
+  int waist_rings = 4, leg_rings = 15;  ///< rings from waist to crotch (incl. both), below the crotch per leg
 };
 
 /// Node sets of a generated pants mesh.

@@ -2,12 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <omp.h>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <omp.h>
 #include <numbers>
 
 #include "problems/common/atomic_file.hpp"
@@ -31,8 +31,9 @@ std::string vtu(const Mat3X& points, const std::vector<std::array<int, 3>>& tris
                 const std::vector<std::pair<const char*, const Mat3X*>>& cell_data) {
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
-  fmt::format_to(out, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-                      "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n",
+  fmt::format_to(out,
+                 "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                 "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n",
                  points.cols(), tris.size());
   fmt::format_to(out, "<PointData>\n");
   for (const auto& [name, v] : point_data) append_array(b, name, *v);
@@ -239,12 +240,13 @@ ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_di
                    rep.drag_fallbacks, pinch);
     res.drag_fallbacks += rep.drag_fallbacks;
     if (!quiet)
-      err << fmt::format("cloth {}: {} {:>4}/{}  t {:.4f} s  angle {:5.1f}°  torque {:+.5f} N·m  Newton {:2d} (lags {})"
-                         "  pen {:.3f} mm  contact {:4d}  slide {:+.1f} mm  self-contact {}  {:.2f} s (factor {:.2f}, assembly {:.2f})\n",
-                         sc.name, phase, step, std::strcmp(phase, "settle") == 0 ? sc.settle_steps : sc.steps, rep.time,
-                         ang, torque, rep.newton_iterations, rep.lag_iterations, rep.max_penetration * 1e3,
-                         rep.contact_nodes, slide * 1e3, rep.self_contact_pairs, seconds, rep.factorization_seconds,
-                         rep.assembly_seconds);
+      err << fmt::format(
+          "cloth {}: {} {:>4}/{}  t {:.4f} s  angle {:5.1f}°  torque {:+.5f} N·m  Newton {:2d} (lags {})"
+          "  pen {:.3f} mm  contact {:4d}  slide {:+.1f} mm  self-contact {}  {:.2f} s (factor {:.2f}, assembly {:.2f})\n",
+          sc.name, phase, step, std::strcmp(phase, "settle") == 0 ? sc.settle_steps : sc.steps, rep.time,
+          ang, torque, rep.newton_iterations, rep.lag_iterations, rep.max_penetration * 1e3,
+          rep.contact_nodes, slide * 1e3, rep.self_contact_pairs, seconds, rep.factorization_seconds,
+          rep.assembly_seconds);
     return std::make_pair(ang, torque);
   };
   auto timed_step = [&](double t, cloth::StepReport& rep) {

@@ -19,9 +19,9 @@ struct ClothRunResult {
   int steps_done = 0, newton_iterations = 0, factorizations = 0;
   int drag_fallbacks = 0;  ///< steps that needed the proximal term at their start (cloth::StepReport)
   double peak_torque = 0.0, final_torque = 0.0, final_angle_deg = 0.0, final_slide = 0.0;
-  double peak_pinch_torque = 0.0;  ///< largest part of the torque from fabric pinched between two bodies
-  double max_penetration = 0.0;    ///< m, over the motion steps
-  int self_contact_steps = 0;      ///< motion steps with garment self-contact (detected, not resolved)
+  double peak_pinch_torque = 0.0;                                             ///< largest part of the torque from fabric pinched between two bodies
+  double max_penetration = 0.0;                                               ///< m, over the motion steps
+  int self_contact_steps = 0;                                                 ///< motion steps with garment self-contact (detected, not resolved)
   double first_self_contact_time = -1.0, first_self_contact_angle_deg = 0.0;  ///< time −1: none
   double seconds = 0.0, factorization_seconds = 0.0, assembly_seconds = 0.0;
   std::vector<double> angle_deg, torque, slide;  ///< per motion step (after settling)

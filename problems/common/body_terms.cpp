@@ -176,8 +176,7 @@ void ZmpMomentsTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) 
 
 ContactTorqueTerm::ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows,
                                      double force_scale, std::vector<PassiveJointTorque> passive)
-    : model_(model), contacts_(std::move(contacts)), rows_(std::move(rows)), scale_(force_scale),
-      passive_(std::move(passive)), data_(model), pj_(model.nq) {
+    : model_(model), contacts_(std::move(contacts)), rows_(std::move(rows)), scale_(force_scale), passive_(std::move(passive)), data_(model), pj_(model.nq) {
   for (int r : rows_)
     if (r < 0 || r >= model.nq) throw std::invalid_argument(fmt::format("contact torque term: row {} out of range", r));
   for (const Contact& c : contacts_)

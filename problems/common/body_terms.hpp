@@ -102,7 +102,8 @@ class ZmpMomentsTerm final : public ocp::Term {
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
   std::vector<bool> linear_inputs() const override;  ///< q̈ (the moments are linear in it, like τ)
   std::string output_name(int r) const override {
-    return r == 0 ? "zmp moment x" : r == 1 ? "zmp moment y" : "vertical ground force";
+    return r == 0 ? "zmp moment x" : r == 1 ? "zmp moment y"
+                                            : "vertical ground force";
   }
 
  private:

@@ -30,8 +30,8 @@ std::filesystem::path data_dir() {
   const std::filesystem::path beside = program_dir().parent_path() / "share" / "predyn";
   if (std::filesystem::is_directory(beside)) return beside;
   throw InputError(beside.string(), 0, 0, fmt::format("predyn's data folder was not found at '{}' (share/predyn beside the program's "
-                               "folder); set PREDYN_DATA_DIR to the folder holding dynamics/models and problems/",
-                               beside.string()));
+                                                      "folder); set PREDYN_DATA_DIR to the folder holding dynamics/models and problems/",
+                                                      beside.string()));
 }
 
 std::string data_file(const std::string& relative) { return (data_dir() / relative).string(); }

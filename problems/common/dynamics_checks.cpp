@@ -335,7 +335,8 @@ namespace predyn {
 VecX random_state(const Model& m, const std::string& layout, std::mt19937& rng) {
   const int n = m.nq;
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const int parts = layout == "q" ? 1 : layout == "q,qd" ? 2 : 3;
+  const int parts = layout == "q" ? 1 : layout == "q,qd" ? 2
+                                                         : 3;
   const bool forces = layout == "q,F,n";
   VecX x(forces ? n + 6 : parts * n);
   for (int j = 0; j < n; ++j) {
@@ -430,7 +431,8 @@ GradientCheckSummary check_model_gradients_at(const Model& model, const std::vec
           x.head(n) = s.head(n);
           return x;
         }
-        const int parts = dq.x_layout == "q" ? 1 : dq.x_layout == "q,qd" ? 2 : 3;
+        const int parts = dq.x_layout == "q" ? 1 : dq.x_layout == "q,qd" ? 2
+                                                                         : 3;
         return s.head(parts * n);
       },
       static_cast<int>(states.size()), options);

@@ -116,8 +116,7 @@ std::string read_whole_file(const std::string& path) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) {
     const int err = errno;
-    throw InputError(path, 0, 0, fmt::format("cannot open the motion file for reading: {}",
-                                             std::generic_category().message(err)));
+    throw InputError(path, 0, 0, fmt::format("cannot open the motion file for reading: {}", std::generic_category().message(err)));
   }
   std::string text;
   char buf[1 << 16];
@@ -142,7 +141,9 @@ void split_fields(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
-enum class Parsed { Number, NotANumber, OutOfRange };
+enum class Parsed { Number,
+                    NotANumber,
+                    OutOfRange };
 
 /// Parses a whole field as one double (decimal or scientific notation, "nan" and "inf" included:
 /// the caller rejects non-finite values with its own message).
@@ -178,7 +179,10 @@ std::string joined(const std::vector<std::string>& names) {
   return s;
 }
 
-enum class Kind { Time, Q, Qd, Qdd };
+enum class Kind { Time,
+                  Q,
+                  Qd,
+                  Qdd };
 struct Column {
   Kind kind;
   int joint;  // −1 for time
@@ -244,8 +248,7 @@ class MotionParser {
     if (line.empty()) fail(1, 1, "expected the header line 'time,<joint names>...' on line 1, found a blank line");
     split_fields(line, header_);
     if (double v; parse_double(header_[0], v) != Parsed::NotANumber)
-      fail(1, 1, fmt::format("missing header line: expected 'time,<joint names>...' on line 1, found the number '{}'",
-                             header_[0]));
+      fail(1, 1, fmt::format("missing header line: expected 'time,<joint names>...' on line 1, found the number '{}'", header_[0]));
     if (header_.size() == 1 && line.find_first_of(";\t") != std::string_view::npos)
       fail(1, 1, "expected comma-separated column names ('time,<joint names>...'), found ';' or tab separators");
 
@@ -288,16 +291,17 @@ class MotionParser {
       return names;
     };
     if (const auto m = missing(first_q, ""); !m.empty())
-      fail(1, 0, fmt::format("missing position column(s) {}: every joint of model '{}' needs one ({} joints)",
-                             joined(m), model_.name, nq));
+      fail(1, 0, fmt::format("missing position column(s) {}: every joint of model '{}' needs one ({} joints)", joined(m), model_.name, nq));
     has_qd_ = std::any_of(first_qd.begin(), first_qd.end(), [](int c) { return c > 0; });
     has_qdd_ = std::any_of(first_qdd.begin(), first_qdd.end(), [](int c) { return c > 0; });
     if (const auto m = missing(first_qd, "qd_"); has_qd_ && !m.empty())
       fail(1, 0, fmt::format("missing column(s) {}: give qd_<joint> for every joint or for none "
-                             "(absent velocities are derived from a cubic spline through q)", joined(m)));
+                             "(absent velocities are derived from a cubic spline through q)",
+                             joined(m)));
     if (const auto m = missing(first_qdd, "qdd_"); has_qdd_ && !m.empty())
       fail(1, 0, fmt::format("missing column(s) {}: give qdd_<joint> for every joint or for none "
-                             "(absent accelerations are derived from a cubic spline)", joined(m)));
+                             "(absent accelerations are derived from a cubic spline)",
+                             joined(m)));
   }
 
   Motion parse_samples() {
@@ -316,7 +320,8 @@ class MotionParser {
       const int line = li + 1;
       if (lines_[li].empty())
         fail(line, 1, fmt::format("blank line between samples: expected {} comma-separated numbers "
-                                  "(blank lines are allowed only at the end of the file)", ncol));
+                                  "(blank lines are allowed only at the end of the file)",
+                                  ncol));
       split_fields(lines_[li], fields);
       if (fields.size() != ncol)
         fail(line, static_cast<int>(std::min(fields.size(), ncol)) + 1,
@@ -331,22 +336,23 @@ class MotionParser {
           fail(line, col, fmt::format("expected a number in column '{}', found '{}'", column_name(c), fields[c]));
         if (p == Parsed::OutOfRange)
           fail(line, col, fmt::format("expected a finite number in column '{}', found '{}' (out of the range of a "
-                                      "double)", column_name(c), fields[c]));
+                                      "double)",
+                                      column_name(c), fields[c]));
         if (!std::isfinite(v))
           fail(line, col, fmt::format("expected a finite number in column '{}', found '{}'", column_name(c), fields[c]));
         values.push_back(v);
       }
       const double t = values[values.size() - ncol + static_cast<std::size_t>(time_column_ - 1)];
       if (!mo.time.empty() && !(t > mo.time.back()))
-        fail(line, time_column_, fmt::format("time must be strictly increasing: {} follows {} on line {}",
-                                             fields[time_column_ - 1], mo.time.back(), prev_time_line));
+        fail(line, time_column_, fmt::format("time must be strictly increasing: {} follows {} on line {}", fields[time_column_ - 1], mo.time.back(), prev_time_line));
       mo.time.push_back(t);
       prev_time_line = line;
     }
     const int n = static_cast<int>(mo.time.size());
     if (n < 2)
       fail(last_line + 1, 1, fmt::format("expected at least 2 samples after the header, found {} "
-                                         "(the cubic spline through q(t) needs at least 2)", n));
+                                         "(the cubic spline through q(t) needs at least 2)",
+                                         n));
 
     mo.q.resize(n, nq);
     if (has_qd_) mo.qd.resize(n, nq);

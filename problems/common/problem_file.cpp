@@ -72,8 +72,7 @@ Csv read_csv(const std::string& path) {
       continue;
     }
     if (fields.size() != csv.header.size())
-      throw InputError(path, ln, 0, fmt::format("expected {} fields (as in the header), got {}", csv.header.size(),
-                                                fields.size()));
+      throw InputError(path, ln, 0, fmt::format("expected {} fields (as in the header), got {}", csv.header.size(), fields.size()));
     std::vector<double> row;
     for (size_t i = 0; i < fields.size(); ++i) {
       const char* s = fields[i].c_str();
@@ -135,7 +134,8 @@ class Loader {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
       r_.fail(n, fmt::format("model: file '{}' not found (looked for '{}'; paths are relative to the problem file's "
-                             "directory)", rel, path));
+                             "directory)",
+                             rel, path));
     out_.model = std::make_unique<Model>(predyn::load_model(path));  // its errors name the model file
     out_.model_path = path;
   }
@@ -166,8 +166,7 @@ class Loader {
   }
 
   void load_phase(const YAML::Node& pn) {
-    r_.allow_keys(pn, {"name", "description", "duration", "parametrization", "dimension", "from_model", "bounds",
-                       "initial_guess"},
+    r_.allow_keys(pn, {"name", "description", "duration", "parametrization", "dimension", "from_model", "bounds", "initial_guess"},
                   "phase");
     PhaseInfo info;
     info.node = pn;
@@ -271,7 +270,8 @@ class Loader {
       for (const char* k : {"qd", "qdd"})
         if (bn[k].IsDefined())
           r_.fail(bn[k], fmt::format("{} bounds: B-spline bounds apply to the control points of q (which bound q(t) "
-                                     "by the convex-hull property); bound {} with a path_bounds term", w, k));
+                                     "by the convex-hull property); bound {} with a path_bounds term",
+                                     w, k));
     std::vector<std::string> keys = ph.bspline ? std::vector<std::string>{"q"} : std::vector<std::string>{"x", "u"};
     keys.push_back("joint_limits");
     r_.allow_keys(bn, keys, w + " bounds");
@@ -444,7 +444,6 @@ class Loader {
     read_solver_options(r_, sn, out_.solver);
   }
 
-
   void load_outputs(const YAML::Node& on) {
     if (!YamlReader::present(on)) return;
     r_.allow_keys(on, {"samples"}, "outputs");
@@ -478,7 +477,7 @@ LoadedProblem load_problem_from_string(const std::string& yaml_text, const std::
 }
 
 void read_solver_options(const YamlReader& r_, const YAML::Node& sn, solvers::SolverOptions& o) {
-if (!YamlReader::present(sn)) return;
+  if (!YamlReader::present(sn)) return;
   r_.allow_keys(sn, {"name", "hessian", "tolerance", "max_iterations", "max_wall_time", "options"}, "solver");
   if (YamlReader::present(sn["name"])) {
     o.solver = r_.str(sn["name"], "solver name");

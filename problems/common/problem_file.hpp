@@ -24,17 +24,17 @@ struct OutputSettings {
 /// terms reference (JointTorqueTerm keeps a `const Model&`); the model lives on the heap, so moving
 /// a LoadedProblem keeps that reference valid.
 struct LoadedProblem {
-  std::unique_ptr<Model> model;                 ///< null when the file names no model
-  std::unique_ptr<ocp::OcpProblem> problem;     ///< finalized
-  solvers::SolverOptions solver;                ///< from the `solver` section (defaults otherwise)
+  std::unique_ptr<Model> model;              ///< null when the file names no model
+  std::unique_ptr<ocp::OcpProblem> problem;  ///< finalized
+  solvers::SolverOptions solver;             ///< from the `solver` section (defaults otherwise)
   OutputSettings outputs;
-  std::string path;                             ///< the problem file as given
-  std::string model_path;                       ///< resolved model path ("" when none)
-  std::string fnv1a64;                          ///< FNV-1a 64-bit hash of the file's bytes, 16 hex digits
-  std::vector<std::string> phase_names;         ///< in file order (= PhaseId index)
-  std::vector<PhaseInfo> phases;                ///< component names, model-shaped flags
-  int solver_line = 0, solver_column = 0;       ///< where the `solver` section is (0: absent)
-  std::vector<TermArtifact> artifacts;          ///< what term factories attached, in file order
+  std::string path;                        ///< the problem file as given
+  std::string model_path;                  ///< resolved model path ("" when none)
+  std::string fnv1a64;                     ///< FNV-1a 64-bit hash of the file's bytes, 16 hex digits
+  std::vector<std::string> phase_names;    ///< in file order (= PhaseId index)
+  std::vector<PhaseInfo> phases;           ///< component names, model-shaped flags
+  int solver_line = 0, solver_column = 0;  ///< where the `solver` section is (0: absent)
+  std::vector<TermArtifact> artifacts;     ///< what term factories attached, in file order
 };
 
 /// The handles of type T that term factories attached (TermContext::attach), in file order.

@@ -373,7 +373,8 @@ void minimum_time_term(const TermContext& c) {
   const PhaseInfo& ph = c.phase();
   if (c.problem().duration_variable(ph.id).index < 0)
     c.fail(c.node()["phase"], fmt::format("phase '{}' has a fixed duration: give it duration: {{free: true, guess, "
-                                          "lower, upper}}", ph.name));
+                                          "lower, upper}}",
+                                          ph.name));
   c.problem().add_cost(c.name(), std::make_shared<LinearTerm>(ocp::MatX::Ones(1, 1), VecX::Zero(1)),
                        {c.problem().duration(ph.id)}, c.weight(), -1, ph.id.index);
 }
@@ -440,8 +441,7 @@ VecX torque_weights(const TermContext& c, const YAML::Node& p, const std::vector
   for (int r = 0; r < m; ++r) {
     const Joint& j = model.joints[joints[r]];
     const double L = std::max(std::abs(j.tau_min), std::abs(j.tau_max));
-    const bool finite = std::isfinite(L) && L > 0.0 && (squared || (j.tau_max > 0.0 && j.tau_min < 0.0 &&
-                                                                   std::isfinite(j.tau_max) && std::isfinite(j.tau_min)));
+    const bool finite = std::isfinite(L) && L > 0.0 && (squared || (j.tau_max > 0.0 && j.tau_min < 0.0 && std::isfinite(j.tau_max) && std::isfinite(j.tau_min)));
     if (!finite)
       c.fail(p["normalize"], fmt::format("normalize: joint '{}' of model '{}' needs finite torque limits{} (has [{}, {}])",
                                          j.name, model.name, squared ? "" : " on both sides of 0", j.tau_min, j.tau_max));
@@ -464,8 +464,9 @@ void joint_torque_squares_term(const TermContext& c) {
   const VecX w = torque_weights(c, p, joints, true);
   auto tau = std::make_shared<JointTorqueTerm>(model, joints);
   c.body_inputs(ph, 0);  // reject a phase without the model's state before building anything
-  c.problem().add_integral_cost(c.name(), std::make_shared<ocp::SumOfSquaresTerm>(tau, w), ph.id,
-                                [&](int k) { return c.body_inputs(ph, k); }, c.weight());
+  c.problem().add_integral_cost(
+      c.name(), std::make_shared<ocp::SumOfSquaresTerm>(tau, w), ph.id,
+      [&](int k) { return c.body_inputs(ph, k); }, c.weight());
 }
 
 /// weight · max over the window's nodes of the torques' fractions of their limits (epigraph over
@@ -508,8 +509,9 @@ OdeModel double_integrator_ode(const OdeContext& c) {
 OdeModel brachistochrone_ode(const OdeContext& c) {
   const YAML::Node p = c.parameters({"gravity"});
   if (c.dimension_node.IsDefined())
-    c.reader.fail(c.dimension_node, "dynamics brachistochrone has a fixed size (x = (x, y, v), u = theta): remove "
-                                    "'dimension'/'from_model'");
+    c.reader.fail(c.dimension_node,
+                  "dynamics brachistochrone has a fixed size (x = (x, y, v), u = theta): remove "
+                  "'dimension'/'from_model'");
   double g = 9.81;
   if (YamlReader::present(p["gravity"])) {
     g = c.reader.number(p["gravity"], "brachistochrone gravity");

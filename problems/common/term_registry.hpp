@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "dynamics/model.hpp"
-#include "ocp/problem.hpp"
 #include "dynamics/yaml_reader.hpp"
+#include "ocp/problem.hpp"
 
 namespace predyn {
 
@@ -31,10 +31,10 @@ namespace predyn {
 struct PhaseInfo {
   std::string name;
   ocp::PhaseId id;
-  YAML::Node node;          ///< the phase's mapping (error positions)
+  YAML::Node node;  ///< the phase's mapping (error positions)
   bool bspline = true;
-  bool from_model = false;  ///< dimension is the model's nq (joint names name the components)
-  std::string dynamics;     ///< collocation: the registered ODE name
+  bool from_model = false;            ///< dimension is the model's nq (joint names name the components)
+  std::string dynamics;               ///< collocation: the registered ODE name
   std::vector<std::string> channels;  ///< channel names by index (q, qd, qdd or x, u)
   /// Names of the components of every channel (channel index → names; "0", "1", … when nothing better).
   std::vector<std::vector<std::string>> component_names;
@@ -45,7 +45,11 @@ struct PhaseInfo {
 
 /// Where in a phase a term applies (the term's `where`).
 struct Where {
-  enum class Kind { Start, End, Tau, All, Window };
+  enum class Kind { Start,
+                    End,
+                    Tau,
+                    All,
+                    Window };
   Kind kind = Kind::All;
   double tau = 0.0;               ///< Kind::Tau
   double begin = 0.0, end = 1.0;  ///< Kind::Window

@@ -13,9 +13,9 @@
 #include <limits>
 #include <random>
 
+#include "dynamics/hand/hand_io.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "ocp/terms.hpp"
-#include "dynamics/hand/hand_io.hpp"
 #include "problems/common/data_paths.hpp"
 
 namespace predyn::hand {
@@ -113,8 +113,7 @@ const char* box_face_name(int face) { return face >= 0 && face < 6 ? kFaceNames[
 // ------------------------------------------------------------------------------------------------
 GraspContactTerm::GraspContactTerm(HandPtr hand, int contact, GraspObject object, double friction, double smoothing,
                                    int face)
-    : hand_(std::move(hand)), contact_(contact), nq_(hand_->nq()), object_(object), mu_(friction), delta_(smoothing),
-      face_(face), data_(hand_->model()), q_(VecX::Zero(nq_)), pj_(nq_) {
+    : hand_(std::move(hand)), contact_(contact), nq_(hand_->nq()), object_(object), mu_(friction), delta_(smoothing), face_(face), data_(hand_->model()), q_(VecX::Zero(nq_)), pj_(nq_) {
   if ((object_.shape == GraspObject::Shape::Box) != (face_ >= 0 && face_ < 6))
     throw std::invalid_argument(fmt::format("hand_grasp_contact '{}': a box contact needs a face (0..5), other shapes none",
                                             hand_->contacts()[contact_].name));
@@ -191,8 +190,7 @@ std::string GraspContactTerm::output_name(int r) const {
 // ------------------------------------------------------------------------------------------------
 ObjectEquilibriumTerm::ObjectEquilibriumTerm(HandPtr hand, std::vector<int> contacts, GraspObject object, Vec3 gravity,
                                              Eigen::Matrix<double, 6, 1> task_wrench)
-    : hand_(std::move(hand)), contacts_(std::move(contacts)), nq_(hand_->nq()), object_(object),
-      weight_(object.mass * gravity), task_(task_wrench), data_(hand_->model()), q_(VecX::Zero(nq_)), pj_(nq_) {}
+    : hand_(std::move(hand)), contacts_(std::move(contacts)), nq_(hand_->nq()), object_(object), weight_(object.mass * gravity), task_(task_wrench), data_(hand_->model()), q_(VecX::Zero(nq_)), pj_(nq_) {}
 
 void ObjectEquilibriumTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) { compute(in, out, nullptr); }
 void ObjectEquilibriumTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) { compute(in, out, &J); }
@@ -240,8 +238,7 @@ std::string ObjectEquilibriumTerm::output_name(int r) const {
 
 // ------------------------------------------------------------------------------------------------
 HandTorqueTerm::HandTorqueTerm(HandPtr hand, std::vector<int> contacts)
-    : hand_(std::move(hand)), contacts_(std::move(contacts)), nq_(hand_->nq()), data_(hand_->model()),
-      q_(VecX::Zero(nq_)), tau_(VecX::Zero(nq_)), dtau_(MatX::Zero(nq_, nq_)), pj_(nq_) {}
+    : hand_(std::move(hand)), contacts_(std::move(contacts)), nq_(hand_->nq()), data_(hand_->model()), q_(VecX::Zero(nq_)), tau_(VecX::Zero(nq_)), dtau_(MatX::Zero(nq_, nq_)), pj_(nq_) {}
 
 void HandTorqueTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
   q_ = in.head(nq_);
@@ -293,8 +290,7 @@ std::vector<bool> HandTorqueTerm::linear_inputs() const {
 
 // ------------------------------------------------------------------------------------------------
 ClearanceTerm::ClearanceTerm(HandPtr hand, std::vector<Point> points, GraspObject object)
-    : hand_(std::move(hand)), points_(std::move(points)), nq_(hand_->nq()), object_(object), data_(hand_->model()),
-      q_(VecX::Zero(nq_)), pj_(nq_) {}
+    : hand_(std::move(hand)), points_(std::move(points)), nq_(hand_->nq()), object_(object), data_(hand_->model()), q_(VecX::Zero(nq_)), pj_(nq_) {}
 
 void ClearanceTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
   q_ = in;

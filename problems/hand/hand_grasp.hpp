@@ -37,7 +37,9 @@ namespace predyn::hand {
 ///   φ̃(x) = s·log Σ_f exp(φ_f(x)/s) − s·log 6 ≤ max_f φ_f(x)   (s = `smoothing`, 1 mm),
 /// so φ̃ ≥ 0 implies the point is outside (by at most s·log 6 ≈ 1.8 mm of lost clearance).
 struct GraspObject {
-  enum class Shape { Sphere, Cylinder, Box };
+  enum class Shape { Sphere,
+                     Cylinder,
+                     Box };
   Shape shape = Shape::Sphere;
   Vec3 position = Vec3::Zero();
   Mat3 rotation = Mat3::Identity();
@@ -180,13 +182,13 @@ class ClearanceTerm final : public ocp::Term {
 struct GraspSetup {
   HandPtr hand;
   GraspObject object;
-  std::vector<int> contacts;        ///< hand contact indices in the grasp
-  std::vector<int> faces;           ///< per contact: the assigned box face (−1 for a sphere or cylinder)
+  std::vector<int> contacts;            ///< hand contact indices in the grasp
+  std::vector<int> faces;               ///< per contact: the assigned box face (−1 for a sphere or cylinder)
   std::vector<ocp::VariableId> forces;  ///< one 3-vector block per contact
   double friction = 0.5;
   Eigen::Matrix<double, 6, 1> task_wrench = Eigen::Matrix<double, 6, 1>::Zero();
   int phase = 0, node = 0;
-  std::string objective;            ///< "squares" or "minmax"
+  std::string objective;  ///< "squares" or "minmax"
   std::string term_name;
 };
 
@@ -214,11 +216,11 @@ MatX friction_cone_wrenches(const std::vector<Vec3>& positions, const std::vecto
                             const Vec3& centre, double friction, double torque_scale, int edges = 8);
 
 struct EpsilonReport {
-  double epsilon = 0.0;     ///< radius of the largest origin-centred ball inside conv{w} (0: no force closure)
-  int rank = 0;             ///< rank of the wrench set (< dimension: the hull is flat, ε = 0 exactly)
+  double epsilon = 0.0;  ///< radius of the largest origin-centred ball inside conv{w} (0: no force closure)
+  int rank = 0;          ///< rank of the wrench set (< dimension: the hull is flat, ε = 0 exactly)
   bool force_closure = false;
-  VecX direction;           ///< unit normal of the closest facet found (the weakest wrench direction)
-  int refined = 0;          ///< facet refinements that improved on the sampled directions
+  VecX direction;   ///< unit normal of the closest facet found (the weakest wrench direction)
+  int refined = 0;  ///< facet refinements that improved on the sampled directions
 };
 
 /// Ferrari–Canny ε of a wrench set W (d × m, columns w_i; any dimension d ≥ 2): the distance from the

@@ -13,9 +13,9 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "dynamics/contact_force_distribution.hpp"
 #include "dynamics/forward_dynamics.hpp"
 #include "dynamics/lagrangian.hpp"
-#include "dynamics/contact_force_distribution.hpp"
 #include "dynamics/points.hpp"
 #include "dynamics/whole_body.hpp"
 #include "ocp/terms.hpp"
@@ -75,7 +75,6 @@ struct StageSpline {
   double shift_x = 0.0, t0 = 0.0;
 };
 
-
 /// Forward-dynamics replay of a contact-mode motion: from each node's state, integrate
 /// M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized state there.
 /// τ and F are functions of time only (open loop), the transcription's own at every instant t:
@@ -97,7 +96,7 @@ struct StageSpline {
 /// of WalkingStageSpec::min_normal_force and a heel rocker that ends before the other foot's
 /// toe-off (GaitParameters::heel_rocker).
 ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
-                             const std::vector<StageSpline>& splines, double friction) {
+                                   const std::vector<StageSpline>& splines, double friction) {
   const int n = model.nq, S = static_cast<int>(tr.time.size());
   const int nc = static_cast<int>(tr.contact_points.size());
   const int tx = model.joint_index("pelvis_tx");
@@ -342,7 +341,8 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
   std::vector<WalkingMode> chain;
   if (spec.initial_control_points.size() == 0) chain.push_back(WalkingMode::Kinematic);
   auto mode_name = [](WalkingMode m) {
-    return m == WalkingMode::Kinematic ? "kinematic warm start" : m == WalkingMode::Seed ? "seed mode" : "contact mode";
+    return m == WalkingMode::Kinematic ? "kinematic warm start" : m == WalkingMode::Seed ? "seed mode"
+                                                                                         : "contact mode";
   };
   for (WalkingMode m : chain) {
     WalkingStageSpec warm = spec;

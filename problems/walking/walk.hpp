@@ -15,14 +15,14 @@
 namespace predyn {
 
 struct WalkRequest {
-  double distance = 5.0;               ///< m, from standing at x = 0 to standing at x = distance
-  WalkingStageSpec normal;             ///< gait (shared by every stage), transcription and mode
+  double distance = 5.0;    ///< m, from standing at x = 0 to standing at x = distance
+  WalkingStageSpec normal;  ///< gait (shared by every stage), transcription and mode
   solvers::SolverOptions solver;
   /// Transcription and solver of the initial and final stages (default: those of the normal stage);
   /// their gait and mode always follow the normal stage's.
   std::optional<WalkingStageSpec> initial, final;
   std::optional<solvers::SolverOptions> initial_solver, final_solver;
-  int samples_per_interval = 10;       ///< output and between-node checks: 10× finer than the nodes
+  int samples_per_interval = 10;  ///< output and between-node checks: 10× finer than the nodes
   /// Solve the final stage in a child process while this one solves the initial stage (both need
   /// only the normal stride; forked_job.hpp). The result is the same either way, bit for bit.
   bool parallel_stages = true;
@@ -32,8 +32,8 @@ struct WalkRequest {
 /// initial stage's first step s₁ (a quarter to 1.25 steps) and one step L, n normal strides, and
 /// the final stage's feet joining. So D ∈ [(1.25 + 2n) L, (2.25 + 2n) L] for some n ≥ 0.
 struct WalkComposition {
-  int normal_repeats = 0;  ///< n
-  double first_step = 0.0; ///< s₁, m
+  int normal_repeats = 0;   ///< n
+  double first_step = 0.0;  ///< s₁, m
 };
 /// Throws std::invalid_argument for a D no n composes, naming the nearest distances that can and
 /// the step length nearest to L that composes D (rounded to millimetres, checked).
@@ -44,7 +44,7 @@ struct SolvedStage {
   std::string name;
   solvers::SolveResult result;
   WalkingStageProblem stage;
-  double shift_x = 0.0;                ///< pelvis_tx shift applied when composing
+  double shift_x = 0.0;  ///< pelvis_tx shift applied when composing
   /// The continuation solve before this one (the kinematic problem), when there was one.
   int warm_start_iterations = 0;
   double warm_start_seconds = 0.0;
@@ -54,9 +54,9 @@ struct SolvedStage {
 /// friction-pyramid forces nearest to the linear interpolant of the force samples that balance the
 /// virtual joints on the spline motion at every instant.
 struct ReplayReport {
-  double deviation = -1.0;        ///< rad (or m), worst over the intervals; +∞ when an integration failed
+  double deviation = -1.0;           ///< rad (or m), worst over the intervals; +∞ when an integration failed
   std::string status = "ok", worst;  ///< worst: joint and interval start
-  double max_force_change = 0.0;  ///< N, largest change of a point's force from the interpolant
+  double max_force_change = 0.0;     ///< N, largest change of a point's force from the interpolant
   std::string force_change_worst;
   /// N or N m: the largest virtual-joint generalized force that no force inside the friction
   /// pyramids balances (0 when the motion is dynamically consistent between the nodes)
@@ -66,23 +66,23 @@ struct ReplayReport {
 
 /// Worst values over the composed motion, on the nodes (from the solver) and between them.
 struct WalkVerification {
-  double max_node_violation = 0.0;     ///< max over stages of the solver's max violation
+  double max_node_violation = 0.0;  ///< max over stages of the solver's max violation
   std::string worst_node_constraint;
-  double max_penetration = 0.0;        ///< m, deepest foot point below the ground between nodes (≥ 0)
-  std::string penetration_worst;       ///< the deepest point and when
-  double max_stance_slip = 0.0;        ///< m, largest horizontal drift of a scheduled contact point
-  std::string stance_slip_worst;       ///< that point and when
-  double max_contact_lift = 0.0;       ///< m, highest a scheduled contact point rises off the floor
-  std::string contact_lift_worst;      ///< that point and when
-  double max_joint_limit_violation = 0.0;  ///< rad or m
-  double max_zmp_outside = 0.0;        ///< m, distance of the ZMP outside the support polygon (seed mode)
-  std::string zmp_worst;               ///< when, where, and the vertical ground force there
+  double max_penetration = 0.0;                                  ///< m, deepest foot point below the ground between nodes (≥ 0)
+  std::string penetration_worst;                                 ///< the deepest point and when
+  double max_stance_slip = 0.0;                                  ///< m, largest horizontal drift of a scheduled contact point
+  std::string stance_slip_worst;                                 ///< that point and when
+  double max_contact_lift = 0.0;                                 ///< m, highest a scheduled contact point rises off the floor
+  std::string contact_lift_worst;                                ///< that point and when
+  double max_joint_limit_violation = 0.0;                        ///< rad or m
+  double max_zmp_outside = 0.0;                                  ///< m, distance of the ZMP outside the support polygon (seed mode)
+  std::string zmp_worst;                                         ///< when, where, and the vertical ground force there
   double max_junction_jump_q = 0.0, max_junction_jump_qd = 0.0;  ///< stage junctions
-  ReplayReport replay;                 ///< contact mode (deviation −1: not run)
+  ReplayReport replay;                                           ///< contact mode (deviation −1: not run)
 };
 
 struct WalkResult {
-  std::vector<SolvedStage> stages;     ///< initial, normal, final (the normal one once)
+  std::vector<SolvedStage> stages;  ///< initial, normal, final (the normal one once)
   int normal_repeats = 0;
   double first_step = 0.0;
   WalkingTrajectory trajectory;

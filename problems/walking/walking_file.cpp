@@ -9,9 +9,9 @@
 
 #include "dynamics/model_io.hpp"
 #include "dynamics/model_reduction.hpp"
-#include "problems/walking/walking_stage.hpp"
-#include "problems/common/problem_file.hpp"
 #include "dynamics/yaml_reader.hpp"
+#include "problems/common/problem_file.hpp"
+#include "problems/walking/walking_stage.hpp"
 
 namespace predyn {
 
@@ -19,8 +19,7 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
   YamlReader r(path);
   const YAML::Node root = r.parse_file("walking stage file");
   if (!root.IsMap()) throw InputError(path, 1, 1, "expected a mapping with 'stage', 'model' and 'gait'");
-  r.allow_keys(root, {"name", "description", "stage", "model", "dynamics", "upper_body", "gait", "transcription", "cost",
-                "solver"},
+  r.allow_keys(root, {"name", "description", "stage", "model", "dynamics", "upper_body", "gait", "transcription", "cost", "solver"},
                "walking stage");
   WalkingStageFile f;
   f.path = path;
@@ -79,8 +78,7 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
     if (!(v > lo && v <= hi)) r.fail(node[key], fmt::format("{}: expected a value in ({}, {}], got {}", key, lo, hi, v));
   };
   if (const YAML::Node g = root["gait"]; YamlReader::present(g)) {
-    r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction",
-                     "first_step"}, "gait");
+    r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction", "first_step"}, "gait");
     positive(g, "step_length", s.gait.step_length, 0.0, 2.0);
     positive(g, "speed", s.gait.speed, 0.0, 5.0);
     positive(g, "double_support", s.gait.double_support, 0.0, 0.45);
@@ -91,8 +89,7 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
     positive(g, "first_step", s.first_step, 0.0, 2.0);
   }
   if (const YAML::Node t = root["transcription"]; YamlReader::present(t)) {
-    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points", "force_points",
-                     "min_normal_force", "friction_margin"}, "transcription");
+    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points", "force_points", "min_normal_force", "friction_margin"}, "transcription");
     if (YamlReader::present(t["force_points"])) s.force_points = r.integer(t["force_points"], "force_points", 0, 20);
     if (YamlReader::present(t["min_normal_force"])) {
       s.min_normal_force = r.number(t["min_normal_force"], "min_normal_force");

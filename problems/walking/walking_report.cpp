@@ -229,10 +229,10 @@ std::optional<std::pair<double, double>> periodicity_mismatch(const WalkingTraje
 }  // namespace
 
 std::vector<const GaitMeasure*> GaitSummary::measures() const {
-  return {&speed,          &step_length,        &cadence,
-          &stride_time,    &stance,             &double_support,
+  return {&speed, &step_length, &cadence,
+          &stride_time, &stance, &double_support,
           &knee_flexion_swing, &knee_flexion_loading, &hip_flexion_range,
-          &ankle_range,    &vertical_grf_peak,  &vertical_force_from_com_peak};
+          &ankle_range, &vertical_grf_peak, &vertical_force_from_com_peak};
 }
 
 GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions& options) {
@@ -279,9 +279,10 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
     if (const auto m = periodicity_mismatch(w); m && m->first <= 1e-2 && m->second <= 1e-1) {
       periodic = true;
       if (m->first > 1e-5 || m->second > 1e-3)
-        g.notes.push_back(fmt::format("analysed as a periodic stride although its end differs from its start by up to "
-                                      "{:.2g} in q and {:.2g} in qd (rad, m, per s)",
-                                      m->first, m->second));
+        g.notes.push_back(fmt::format(
+            "analysed as a periodic stride although its end differs from its start by up to "
+            "{:.2g} in q and {:.2g} in qd (rad, m, per s)",
+            m->first, m->second));
     }
   }
   if (periodic && (N < 3 || !(w.time.back() > w.time.front()))) bad("a periodic stride needs at least 3 samples spanning time");

@@ -30,15 +30,15 @@ namespace predyn {
 /// One gait measure, its healthy-adult reference and how far the prediction is from it.
 struct GaitMeasure {
   static constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  std::string key;            ///< JSON key, e.g. "cadence"
-  std::string label;          ///< human-readable name, e.g. "cadence"
-  std::string unit;           ///< e.g. "steps/min", "deg", "%", "BW"
-  int decimals = 2;           ///< for the text table
-  double value = nan;         ///< predicted (mean of right and left for per-side measures); NaN: not measurable
-  double right = nan, left = nan;  ///< per side (NaN when the measure is not per side or not measurable)
-  double reference = nan;     ///< healthy adult at ~1.2 m/s, nominal (mid-range for a range; NaN: none)
+  std::string key;                                  ///< JSON key, e.g. "cadence"
+  std::string label;                                ///< human-readable name, e.g. "cadence"
+  std::string unit;                                 ///< e.g. "steps/min", "deg", "%", "BW"
+  int decimals = 2;                                 ///< for the text table
+  double value = nan;                               ///< predicted (mean of right and left for per-side measures); NaN: not measurable
+  double right = nan, left = nan;                   ///< per side (NaN when the measure is not per side or not measurable)
+  double reference = nan;                           ///< healthy adult at ~1.2 m/s, nominal (mid-range for a range; NaN: none)
   double reference_min = nan, reference_max = nan;  ///< healthy range when the reference is a range
-  std::string reference_note; ///< where the reference comes from
+  std::string reference_note;                       ///< where the reference comes from
   /// value − nominal reference (NaN when either is missing).
   double difference() const { return value - reference; }
 };
@@ -46,8 +46,8 @@ struct GaitMeasure {
 /// Peak |τ| of one actuated joint over the analysed samples.
 struct JointTorquePeak {
   std::string joint;
-  double peak = 0.0;          ///< signed torque at the peak of |τ|, N m (N for prismatic joints)
-  double time = 0.0;          ///< s
+  double peak = 0.0;                                       ///< signed torque at the peak of |τ|, N m (N for prismatic joints)
+  double time = 0.0;                                       ///< s
   double limit = std::numeric_limits<double>::infinity();  ///< the model's limit in the peak's direction (magnitude)
   double fraction_of_limit() const { return std::abs(peak) / limit; }
 };
@@ -55,11 +55,11 @@ struct JointTorquePeak {
 /// Shape of one foot's vertical ground reaction force over its complete stances (contact mode).
 struct VerticalForceShape {
   static constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  double peak = nan;          ///< BW, highest over the analysed samples
-  double first_peak = nan;    ///< BW, mean over complete stances of the maximum in the first half of stance
-  double valley = nan;        ///< BW, mean minimum between the two peaks (mid-stance)
-  double second_peak = nan;   ///< BW, mean maximum in the second half of stance
-  int stances = 0;            ///< complete stances used for the shape
+  double peak = nan;         ///< BW, highest over the analysed samples
+  double first_peak = nan;   ///< BW, mean over complete stances of the maximum in the first half of stance
+  double valley = nan;       ///< BW, mean minimum between the two peaks (mid-stance)
+  double second_peak = nan;  ///< BW, mean maximum in the second half of stance
+  int stances = 0;           ///< complete stances used for the shape
   /// Healthy walking: a loading peak and a push-off peak separated by a mid-stance valley.
   bool two_humped() const {
     return stances > 0 && valley < first_peak - 0.05 && valley < second_peak - 0.05;
@@ -70,15 +70,15 @@ struct VerticalForceShape {
 /// body weights (m g).
 struct GaitSummary {
   std::string model;
-  std::string mode;                      ///< "seed" or "contact"
-  double body_weight = 0.0;              ///< N
-  bool periodic = false;                 ///< analysed as one repeating stride
-  std::vector<int> stages;               ///< stages analysed (empty: all)
-  double t_begin = 0.0, t_end = 0.0;     ///< time span analysed, s
-  int cycles_right = 0, cycles_left = 0; ///< complete gait cycles used
-  int steps = 0;                         ///< steps used for the step length
-  double requested_speed = 0.0;          ///< m/s, as asked of the optimizer
-  double requested_step_length = 0.0;   ///< m
+  std::string mode;                       ///< "seed" or "contact"
+  double body_weight = 0.0;               ///< N
+  bool periodic = false;                  ///< analysed as one repeating stride
+  std::vector<int> stages;                ///< stages analysed (empty: all)
+  double t_begin = 0.0, t_end = 0.0;      ///< time span analysed, s
+  int cycles_right = 0, cycles_left = 0;  ///< complete gait cycles used
+  int steps = 0;                          ///< steps used for the step length
+  double requested_speed = 0.0;           ///< m/s, as asked of the optimizer
+  double requested_step_length = 0.0;     ///< m
 
   GaitMeasure speed, step_length, cadence, stride_time, stance, double_support, knee_flexion_swing,
       knee_flexion_loading, hip_flexion_range, ankle_range, vertical_grf_peak, vertical_force_from_com_peak;
@@ -96,7 +96,9 @@ struct GaitSummary {
 
 /// How summarize_gait reads a trajectory.
 struct GaitSummaryOptions {
-  enum class Periodic { Auto, Yes, No };
+  enum class Periodic { Auto,
+                        Yes,
+                        No };
   /// Analyse only the time span of these stages (gait cycles and steps must lie inside it, peaks are
   /// taken over its samples). Empty: all samples. E.g. the normal stages, to compare steady walking.
   std::vector<int> stages;

@@ -32,7 +32,8 @@ struct ContactWindow {
   FootContact mode;
 };
 
-int priority(FootContact m) { return m == FootContact::Flat ? 3 : m == FootContact::Swing ? 0 : 2; }
+int priority(FootContact m) { return m == FootContact::Flat ? 3 : m == FootContact::Swing ? 0
+                                                                                          : 2; }
 
 /// The foot's mode at τ. On a window boundary the more constrained mode holds (the foot is flat at
 /// the instant its heel rocker ends, the forefoot is on the floor at the instant of toe-off).
@@ -131,17 +132,14 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   std::vector<double> swing_mid_right, swing_mid_left;
   switch (stage) {
     case WalkingStage::Normal:
-      right = {{0.0, hr, X, FC::Heel}, {hr, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot},
-               {1.0, 1.0, X + 2 * L, FC::Heel}};
-      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + hr, X + L, FC::Heel}, {0.5 + hr, 1.0 + d - f, X + L, FC::Flat},
-              {1.0 + d - f, 1.0, X + L, FC::Forefoot}};
+      right = {{0.0, hr, X, FC::Heel}, {hr, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot}, {1.0, 1.0, X + 2 * L, FC::Heel}};
+      left = {{0.0, d, X - L, FC::Forefoot}, {0.5, 0.5 + hr, X + L, FC::Heel}, {0.5 + hr, 1.0 + d - f, X + L, FC::Flat}, {1.0 + d - f, 1.0, X + L, FC::Forefoot}};
       swing_mid_left = {0.25 + 0.5 * d};
       swing_mid_right = {0.75 + 0.5 * d};
       break;
     case WalkingStage::Initial:  // from standing: the left foot rolls off its forefoot first
       right = {{0.0, 0.5 + d - f, X, FC::Flat}, {0.5 + d - f, 0.5 + d, X, FC::Forefoot}, {1.0, 1.0, X + s1 + L, FC::Heel}};
-      left = {{0.0, d, X, FC::Flat},           {d, 2 * d, X, FC::Forefoot},          {0.5, 0.5 + hr, X + s1, FC::Heel},
-              {0.5 + hr, 1.0 + d - f, X + s1, FC::Flat}, {1.0 + d - f, 1.0, X + s1, FC::Forefoot}};
+      left = {{0.0, d, X, FC::Flat}, {d, 2 * d, X, FC::Forefoot}, {0.5, 0.5 + hr, X + s1, FC::Heel}, {0.5 + hr, 1.0 + d - f, X + s1, FC::Flat}, {1.0 + d - f, 1.0, X + s1, FC::Forefoot}};
       swing_mid_left = {0.25 + d};
       swing_mid_right = {0.75 + 0.5 * d};
       break;
@@ -204,7 +202,8 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
     }
   // standing, gliding forward: the pelvis from midway behind the stance feet to midway ahead
   const double x0 = stage == WalkingStage::Initial ? X : X - 0.5 * L;
-  const double x1 = stage == WalkingStage::Initial ? X + s1 + 0.5 * L : stage == WalkingStage::Final ? X : X + 1.5 * L;
+  const double x1 = stage == WalkingStage::Initial ? X + s1 + 0.5 * L : stage == WalkingStage::Final ? X
+                                                                                                     : X + 1.5 * L;
   for (int c = 0; c < ncp; ++c) guess[c * n + tx] = x0 + (x1 - x0) * greville[c];
   if (spec.initial_control_points.size() > 0) {
     if (spec.initial_control_points.size() != guess.size())
@@ -545,7 +544,7 @@ WalkingStageProblem build_walking_stage(const Model& model, const WalkingStageSp
   // points, not by quadrature on the nodes: a spline with more control points than nodes can have
   // q̈ = 0 on every node and oscillate between them, which a node quadrature cannot see (measured).
   // Kinematic mode minimizes it alone, with a weight that makes it of order one.
-  const double smoothing = spec.mode == WalkingMode::Kinematic                  ? 1e-3
+  const double smoothing = spec.mode == WalkingMode::Kinematic                     ? 1e-3
                            : spec.mode == WalkingMode::Seed && spec.seed_smoothing ? *spec.seed_smoothing
                                                                                    : spec.smoothing;
   if (smoothing > 0.0) {

@@ -37,17 +37,24 @@ namespace predyn {
 
 /// Kinematic: the foot and joint constraints only, minimizing ∫ Σ q̈² (the warm start of the two
 /// dynamic modes: well posed from a standing guess, where the min-max torque problems are not).
-enum class WalkingMode { Kinematic, Seed, Contact };
-enum class WalkingStage { Initial, Normal, Final };
+enum class WalkingMode { Kinematic,
+                         Seed,
+                         Contact };
+enum class WalkingStage { Initial,
+                          Normal,
+                          Final };
 /// A foot's contact mode: swing, or one of the three rockers of stance (heel, ankle = flat, forefoot).
-enum class FootContact { Swing, Heel, Flat, Forefoot };
+enum class FootContact { Swing,
+                         Heel,
+                         Flat,
+                         Forefoot };
 
 struct GaitParameters {
-  double step_length = 0.65;         ///< m
-  double speed = 1.2;                ///< m/s (stride time 2 L / v)
-  double double_support = 0.1;       ///< fraction of the stride in each double-support phase
-  double clearance = 0.02;           ///< m, lowest swing-foot point height at mid-swing
-  double friction = 0.8;             ///< μ of the friction pyramid (contact mode)
+  double step_length = 0.65;    ///< m
+  double speed = 1.2;           ///< m/s (stride time 2 L / v)
+  double double_support = 0.1;  ///< fraction of the stride in each double-support phase
+  double clearance = 0.02;      ///< m, lowest swing-foot point height at mid-swing
+  double friction = 0.8;        ///< μ of the friction pyramid (contact mode)
   /// Fraction of the stride from heel-off to toe-off (the forefoot rocker); heel-off comes at
   /// 60% − push_off of the gait cycle (healthy: ~31–40%, Perry & Burnfield 2010). The default, equal
   /// to the double support, keeps single support on a flat foot: the ZMP then has the whole foot.
@@ -66,8 +73,8 @@ struct WalkingStageSpec {
   WalkingMode mode = WalkingMode::Contact;
   GaitParameters gait;
   int degree = 4;
-  int control_points = 16;           ///< per joint
-  int nodes = 21;                    ///< uniform nodes over the stage (phase boundaries must fall on nodes)
+  int control_points = 16;  ///< per joint
+  int nodes = 21;           ///< uniform nodes over the stage (phase boundaries must fall on nodes)
   /// Extra points inside each node interval, evenly spaced, where one-sided conditions are imposed
   /// too: every foot point not exempt stays above the floor. Equalities stay on the nodes (more of
   /// them overdetermine the spline).
@@ -95,7 +102,7 @@ struct WalkingStageSpec {
   ///   (inconsistent between the samples), 3.48–3.57 with them.
   double min_normal_force = 0.03;
   double friction_margin = 0.3;
-  bool normalize_torques = true;     ///< cost max |τ_i| / limit_i instead of max |τ_i|
+  bool normalize_torques = true;  ///< cost max |τ_i| / limit_i instead of max |τ_i|
   /// Weight w of the smoothing cost ≈ w ∫ Σ_j q̈_j² dt (second differences of the control points,
   /// see build_walking_stage). The min-max cost is
   /// flat over a large set of motions (only the largest torque counts); without this term Ipopt
@@ -109,7 +116,7 @@ struct WalkingStageSpec {
   /// Initial and final stages: weight w of w Σ_j q_j² at the standing node, over every joint but
   /// the virtual translations (q = 0 is the model's upright stance; 0: the posture at rest is free).
   double standing_posture = 0.0;
-  double start_x = 0.0;              ///< world x of the right foot's footprint origin at the stage start
+  double start_x = 0.0;  ///< world x of the right foot's footprint origin at the stage start
   /// Joint trajectory to start from (control points, control_points × nq, e.g. a seed-mode solution);
   /// empty: standing, gliding forward.
   ocp::VecX initial_control_points;
@@ -134,17 +141,17 @@ FootPoints foot_points(const Model& model);
 struct WalkingStageProblem {
   std::unique_ptr<ocp::OcpProblem> problem;
   ocp::PhaseId phase;
-  ocp::VariableId forces;            ///< contact mode: per-node forces (8 points × 3), else index −1
+  ocp::VariableId forces;  ///< contact mode: per-node forces (8 points × 3), else index −1
   /// contact mode: forces at the force_points samples inside each node interval (stored on the
   /// interval's first node, B × 8 points × 3), else index −1
   ocp::VariableId forces_between{-1};
   int force_points = 0;
-  double force_scale = 1.0;          ///< newtons per unit of the force variables (body weight)
+  double force_scale = 1.0;                         ///< newtons per unit of the force variables (body weight)
   std::vector<PassiveJointTorque> passive_torques;  ///< the spec's, for the report and the replay
-  ocp::VariableId torque_bound;      ///< the epigraph variable z
-  std::vector<int> contact_points;   ///< model point indices in force order (contact mode)
+  ocp::VariableId torque_bound;                     ///< the epigraph variable z
+  std::vector<int> contact_points;                  ///< model point indices in force order (contact mode)
   double duration = 0.0;
-  std::vector<int> actuated;         ///< joint indices in the cost
+  std::vector<int> actuated;  ///< joint indices in the cost
   /// Per node: which of contact_points are in contact.
   std::vector<std::vector<bool>> in_contact;
   /// Per node: which of contact_points are the toe of a foot rolling over its forefoot (or just off
@@ -153,7 +160,7 @@ struct WalkingStageProblem {
   /// Per node: the right (0) and left (1) foot's contact mode.
   std::vector<std::array<FootContact, 2>> foot_mode;
   /// World x of each foot's footprint origin during each stance window (for reports).
-  double end_x = 0.0;                ///< right foot's footprint at the stage end
+  double end_x = 0.0;  ///< right foot's footprint at the stage end
 };
 
 /// The gait phase at a node in words: "double support (right heel rocker, left forefoot rocker)",

@@ -81,7 +81,7 @@ TEST(ClothMembrane, UniformStretchGivesTheExactStressAndNoInteriorForce) {
   Eigen::Matrix2d s2;
   s2 << s_exact[0], s_exact[2], s_exact[2], s_exact[1];
   const Vec3 traction_right = f * s2 * Eigen::Vector2d(1, 0) * mat.thickness;  // N/m on the edge u = 0.3
-  const Vec3 edge_node = force.col(2 * nu + 6);  // ∂W/∂x = the load that holds that edge node
+  const Vec3 edge_node = force.col(2 * nu + 6);                                // ∂W/∂x = the load that holds that edge node
   EXPECT_NEAR((edge_node - traction_right * 0.05).norm(), 0.0, 1e-9 * traction_right.norm());
   // a rigid motion stores no energy
   Vec9 g;
@@ -213,7 +213,7 @@ TEST(ClothMembrane, TensionFieldMatchesTheRelaxedEnergyClosedForms) {
   // orthotropic, sheared: the brute-force minimum; no compressive principal stress
   const Eigen::Matrix3d qo = orthotropic().plane_stress_stiffness();
   for (const Eigen::Vector3d& eps : {Eigen::Vector3d(0.02, -0.01, 0.015), Eigen::Vector3d(-0.004, 0.01, -0.02),
-                                    Eigen::Vector3d(0.001, -0.03, 0.004)}) {
+                                     Eigen::Vector3d(0.001, -0.03, 0.004)}) {
     r = membrane_response(qo, eps, 0.0);
     EXPECT_EQ(r.state, MembraneState::wrinkled) << eps.transpose();
     const double brute = relaxed_by_scan(qo, eps);
@@ -345,7 +345,8 @@ TEST(ClothMembrane, OrthotropicSheetStiffnessAlongWarpWeftAndBias) {
     // strain in the middle third from the node displacements along the strip axis (nodes on the centre line)
     const int a = 2 * 41 + 13, b = 2 * 41 + 27;
     const double strain = (sim.positions()(0, b) - sim.positions()(0, a)) /
-                              (model.mesh.positions(0, b) - model.mesh.positions(0, a)) - 1.0;
+                              (model.mesh.positions(0, b) - model.mesh.positions(0, a)) -
+                          1.0;
     const double c = std::cos(th), s = std::sin(th);
     const double inv_e = std::pow(c, 4) / mat.young_warp + std::pow(s, 4) / mat.young_weft +
                          (1.0 / mat.shear - 2.0 * mat.poisson_warp_weft / mat.young_warp) * s * s * c * c;
@@ -460,7 +461,8 @@ TEST(ClothBending, BendingEnergyIsContinuousWhereAFoldClosesFlat) {
   const DifferentiableFunction energy = bending_energy_function(be, "bending energy near the cut");
   for (const double phi : {std::numbers::pi - 0.2, std::numbers::pi + 0.2}) {
     const auto r = check_derivatives(energy, hinge_coordinates(e0, e1, a, apex(phi)));
-    EXPECT_TRUE(r[0].passed()) << phi << "\n" << format_reports(r);
+    EXPECT_TRUE(r[0].passed()) << phi << "\n"
+                               << format_reports(r);
   }
 }
 
@@ -481,7 +483,8 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
   double largest_gradient = 0;
   for (const double height : {0.018, 0.0125, 0.009, 0.007}) {  // q = height: inside the fade
     const auto r = check_derivatives(energy, hinge_coordinates(e0, e1, apex(height), b));
-    EXPECT_TRUE(r[0].passed()) << height << "\n" << format_reports(r);
+    EXPECT_TRUE(r[0].passed()) << height << "\n"
+                               << format_reports(r);
     Vec12 g;
     bending_energy(be, e0, e1, apex(height), b, &g, nullptr);
     largest_gradient = std::max(largest_gradient, g.norm());
@@ -513,7 +516,8 @@ TEST(ClothBending, HingeFadesOutWhereATriangleCollapses) {
   for (const auto& [qa, qb] : {std::pair{0.5, 0.01}, std::pair{0.012, 0.015}}) {
     const Vec3 a = apex(qa / uneven.inverse_rest_aspect_a), bb = apex_b(qb / uneven.inverse_rest_aspect_b);  // height = q |ē|/c
     const auto r = check_derivatives(bending_energy_function(uneven, "bending energy, b fading"), hinge_coordinates(e0, e1, a, bb));
-    EXPECT_TRUE(r[0].passed()) << qa << " " << qb << "\n" << format_reports(r);
+    EXPECT_TRUE(r[0].passed()) << qa << " " << qb << "\n"
+                               << format_reports(r);
     EXPECT_GT(bending_energy(uneven, e0, e1, a, bb, nullptr, nullptr), 0.0);
   }
   // continuous into the fade: just above q₁ and just below it agree
@@ -623,7 +627,6 @@ TEST(ClothSimulator, TotalPotentialGradientWithContactAndFrictionMatchesFiniteDi
   const auto r = check_derivatives(pot, xv, small_step);
   EXPECT_TRUE(r[0].passed()) << format_reports(r);
   EXPECT_GT(r[0].worst_ratio, 0.0);
-
 }
 
 // The belt segment's gradient and Hessian by the library's checker (the Hessian is exact).
@@ -1056,7 +1059,7 @@ TEST(ClothSimulator, OnAFilledArmLowFrictionLetsTheTightSleeveSlide) {
   const double high = flex(0.5, peak_high), low = flex(0.1, peak_low);
   std::cout << "tight sleeve on the filled arm, 30°: end slides " << high * 1e3 << " mm (mu 0.5) / " << low * 1e3
             << " mm (mu 0.1), peak torque " << peak_high << " / " << peak_low << " N·m\n";
-  EXPECT_LT(low, 0.0);           // down the forearm, toward the elbow
+  EXPECT_LT(low, 0.0);  // down the forearm, toward the elbow
   // 208 nodes, 3° steps: measured 1.37× as far and half the torque
   EXPECT_LT(low, 1.2 * high);
   EXPECT_GT(peak_high, 1.5 * peak_low);
@@ -1191,7 +1194,7 @@ TEST(ClothFile, ShippedStudiesLoad) {
     EXPECT_EQ(sc.model.bodies.size(), 2u) << f;
     EXPECT_EQ(sc.steps, 57) << f;
     EXPECT_FALSE(sc.slide_nodes.empty()) << f;
-    EXPECT_EQ(sc.model.material.compression_stiffness, 0.01) << f;  // the tension-field membrane
+    EXPECT_EQ(sc.model.material.compression_stiffness, 0.01) << f;                      // the tension-field membrane
     EXPECT_EQ(sc.model.solver.proximal_centre, cloth::ProximalCentre::recentred) << f;  // no drag
   }
   // the fit pair and the friction variant on the filled arm: the same arm, 1° steps to 45°

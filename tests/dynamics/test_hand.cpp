@@ -3,9 +3,9 @@
 // least squares / NNLS, derivatives through the one derivative checker, and bad input.
 #include <gtest/gtest.h>
 
-#include <Eigen/LU>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,16 +16,16 @@
 #include <sstream>
 
 #include "dynamics/hand/hand.hpp"
+#include "dynamics/hand/hand_io.hpp"
 #include "dynamics/input_error.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/points.hpp"
 #include "ocp/derivative_checker.hpp"
 #include "problems/cli/hand_command.hpp"
-#include "problems/hand/hand_grasp.hpp"
 #include "problems/common/problem_file.hpp"
-#include "solvers/solver.hpp"
-#include "dynamics/hand/hand_io.hpp"
+#include "problems/hand/hand_grasp.hpp"
 #include "problems/tasks.hpp"
+#include "solvers/solver.hpp"
 
 using namespace predyn;
 using namespace predyn::hand;
@@ -156,7 +156,7 @@ TEST(HandStatics, NormalForcesOnAFingerMatchThePlanarClosedForm) {
   EXPECT_NEAR(tau[joint(h, "middle_pip_flexion")], f * (L2 * std::cos(qd) + L3 / 2), 1e-14);
   EXPECT_NEAR(tau[joint(h, "middle_mcp_flexion")], f * (L1 * std::cos(qp + qd) + L2 * std::cos(qd) + L3 / 2), 1e-14);
   EXPECT_NEAR(tau[joint(h, "middle_mcp_abduction")], 0.0, 1e-14);  // the force lies in the plane of its axis
-  for (int j = 0; j < h.nq(); ++j)  // no other finger feels it
+  for (int j = 0; j < h.nq(); ++j)                                 // no other finger feels it
     if (h.finger_of_joint(j) != h.finger_of_contact(c) && h.finger_names()[h.finger_of_joint(j)] != "wrist") {
       EXPECT_EQ(tau[j], 0.0) << h.model().joints[j].name;
     }
@@ -217,8 +217,7 @@ TEST(HandStatics, PaperFig22TwoNewtonsOnEveryLink) {
   st.torques(loads, tau);
   const VecX& q = st.posture();
   const std::map<std::string, std::array<double, 3>> L = {
-      {"index", {0.0426, 0.0251, 0.0181}}, {"middle", {0.0447, 0.0291, 0.0191}}, {"ring", {0.0404, 0.0249, 0.0181}},
-      {"little", {0.0361, 0.0210, 0.0173}}};
+      {"index", {0.0426, 0.0251, 0.0181}}, {"middle", {0.0447, 0.0291, 0.0191}}, {"ring", {0.0404, 0.0249, 0.0181}}, {"little", {0.0361, 0.0210, 0.0173}}};
   for (const auto& [f, l] : L) {
     const double qp = q[joint(h, f + "_pip_flexion")], qd = q[joint(h, f + "_dip_flexion")];
     EXPECT_NEAR(tau[joint(h, f + "_dip_flexion")], 2.0 * l[2] / 2, 1e-14) << f;
@@ -330,7 +329,10 @@ TEST(ForceRecovery, StraightFingerTipForceIsSingular) {
   HandStatics st(h);
   const int tip_point = h.model().point_index("index_tip");
   ASSERT_GE(tip_point, 0);
-  struct { int joint; Vec3 local; } tip{h.model().points[tip_point].joint, h.model().points[tip_point].position};
+  struct {
+    int joint;
+    Vec3 local;
+  } tip{h.model().points[tip_point].joint, h.model().points[tip_point].position};
   // the paper's per-finger problem: match the index joints' torques (with the wrist rows the axial force
   // would be seen through the wrist's lever arm)
   RecoveryOptions opt;
@@ -340,8 +342,7 @@ TEST(ForceRecovery, StraightFingerTipForceIsSingular) {
   const Vec3 F(0.5, -0.3, -2.0);
   VecX tau(h.nq()), x(3);
   // bent
-  st.set_posture(deg_posture(h, {{"index_mcp_flexion", 30}, {"index_pip_flexion", 40}, {"index_dip_flexion", 20},
-                                 {"index_mcp_abduction", 5}}));
+  st.set_posture(deg_posture(h, {{"index_mcp_flexion", 30}, {"index_pip_flexion", 40}, {"index_dip_flexion", 20}, {"index_mcp_abduction", 5}}));
   st.torques({{tip.joint, tip.local, F, Vec3::Zero()}}, tau);
   RecoveryReport rep = rec.solve(st, tau, x);
   EXPECT_TRUE(rep.determined);
@@ -584,7 +585,7 @@ TEST(HandInput, BadPosturesAreRejectedWithPositions) {
   EXPECT_EQ(posture("angles:\n  index_mcp_flexion: 0.3\n  pinky_mcp: 0.1\n"),
             "p.yaml:3:3: posture: unknown link 'pinky_mcp' (expected a joint name of model 'hand_25dof')");
   EXPECT_NE(posture("angles:\n  index_pip_flexion: \"120 deg\"\n").find("p.yaml:2:22: posture angle of 'index_pip_flexion' = "
-                                                                       "120.0000 deg is outside the joint limits [0.0000, 110.0000] deg"),
+                                                                        "120.0000 deg is outside the joint limits [0.0000, 110.0000] deg"),
             std::string::npos)
       << posture("angles:\n  index_pip_flexion: \"120 deg\"\n");
   EXPECT_NE(posture("angles:\n  index_pip_flexion: .nan\n").find("p.yaml:2:22: posture angle of 'index_pip_flexion'"),
@@ -915,7 +916,7 @@ TEST(HandGrasp, BadGraspTermsNameTheOffendingNode) {
     return error_of([&] { load_problem_from_string(box_base + extra, kSource + "/problems/hand/g.yaml", task_terms()); });
   };
   EXPECT_NE(box_err("      contacts: [thumb_distal_contact]\n").find("g.yaml:13:18: term 'hand_grasp' (hand_grasp): contacts: "
-                                                                   "'thumb_distal_contact' on a box needs its face"),
+                                                                     "'thumb_distal_contact' on a box needs its face"),
             std::string::npos)
       << box_err("      contacts: [thumb_distal_contact]\n");
   EXPECT_NE(box_err("      contacts: [{contact: thumb_distal_contact, face: top}]\n").find("face 'top': expected +x, -x, +y, -y, +z or -z"),

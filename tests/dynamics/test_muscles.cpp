@@ -408,7 +408,8 @@ TEST(ActionLines, MomentArmsMatchTheDerivativeChecker) {
     EXPECT_LT((md.origin_pull[3] - (p[1] - p[0]).normalized()).norm(), 1e-12);
     EXPECT_LT((md.insertion_pull[3] - (p[1] - p[2]).normalized()).norm(), 1e-12);
     const auto reports = check_derivatives(f, q);
-    for (const auto& r : reports) EXPECT_TRUE(r.passed()) << "trial " << trial << "\n" << format_reports(reports);
+    for (const auto& r : reports) EXPECT_TRUE(r.passed()) << "trial " << trial << "\n"
+                                                          << format_reports(reports);
   }
   // Every obstacle span was seen both engaged and free.
   for (int s : {0, 1, 2, 3}) {
@@ -462,7 +463,7 @@ TEST(ActionLines, LengthIsC1AcrossEngagement) {
       at(hi + dir * eps);
       const double L1 = md.length[line], r1 = md.moment_arm[slot];
       EXPECT_NEAR(L1 - L0, -0.5 * (r0 + r1) * (hi - lo + 2 * dir * eps), 1e-3 * eps);  // no jump in L
-      EXPECT_NEAR(r0, r1, 20 * eps);                                                  // no jump in dL/dq
+      EXPECT_NEAR(r0, r1, 20 * eps);                                                   // no jump in dL/dq
     }
   }
 }
@@ -592,7 +593,8 @@ TEST(Muscles134, MomentArmsMatchTheDerivativeChecker) {
           engaged += md.wraps[b.set.lines[l].span_offset + s].engaged;
         }
     const auto reports = check_derivatives(f, q);
-    for (const auto& r : reports) EXPECT_TRUE(r.passed()) << "trial " << trial << "\n" << format_reports(reports);
+    for (const auto& r : reports) EXPECT_TRUE(r.passed()) << "trial " << trial << "\n"
+                                                          << format_reports(reports);
   }
   EXPECT_GT(engaged, spans / 10);
 }
@@ -643,15 +645,24 @@ TEST(Muscles134, LowerLimbLinesHaveTheirAnatomicalActions) {
     double sign;
   };
   const Case cases[] = {
-      {"glut_max1_r", "right_hip_flexion", 0, -1},  {"glut_max2_r", "right_hip_flexion", 30, -1},
-      {"glut_max3_r", "right_hip_flexion", 60, -1}, {"iliacus_r", "right_hip_flexion", 0, +1},
-      {"psoas_r", "right_hip_flexion", 30, +1},     {"semimem_r", "right_hip_flexion", 0, -1},
-      {"semimem_r", "right_knee_flexion", 30, +1},  {"bifemlh_r", "right_knee_flexion", 60, +1},
-      {"semiten_r", "right_knee_flexion", 90, +1},  {"rect_fem_r", "right_knee_flexion", 0, -1},
-      {"vas_lat_r", "right_knee_flexion", 60, -1},  {"vas_med_r", "right_knee_flexion", 100, -1},
-      {"soleus_r", "right_ankle_dorsiflexion", 0, -1}, {"med_gas_r", "right_ankle_dorsiflexion", 10, -1},
-      {"tib_ant_r", "right_ankle_dorsiflexion", -20, +1}, {"ext_dig_r", "right_ankle_dorsiflexion", 0, +1},
-      {"glut_med2_r", "right_hip_adduction", 0, -1}, {"add_long_r", "right_hip_adduction", 0, +1},
+      {"glut_max1_r", "right_hip_flexion", 0, -1},
+      {"glut_max2_r", "right_hip_flexion", 30, -1},
+      {"glut_max3_r", "right_hip_flexion", 60, -1},
+      {"iliacus_r", "right_hip_flexion", 0, +1},
+      {"psoas_r", "right_hip_flexion", 30, +1},
+      {"semimem_r", "right_hip_flexion", 0, -1},
+      {"semimem_r", "right_knee_flexion", 30, +1},
+      {"bifemlh_r", "right_knee_flexion", 60, +1},
+      {"semiten_r", "right_knee_flexion", 90, +1},
+      {"rect_fem_r", "right_knee_flexion", 0, -1},
+      {"vas_lat_r", "right_knee_flexion", 60, -1},
+      {"vas_med_r", "right_knee_flexion", 100, -1},
+      {"soleus_r", "right_ankle_dorsiflexion", 0, -1},
+      {"med_gas_r", "right_ankle_dorsiflexion", 10, -1},
+      {"tib_ant_r", "right_ankle_dorsiflexion", -20, +1},
+      {"ext_dig_r", "right_ankle_dorsiflexion", 0, +1},
+      {"glut_med2_r", "right_hip_adduction", 0, -1},
+      {"add_long_r", "right_hip_adduction", 0, +1},
   };
   for (const Case& c : cases) {
     const double r = moment_arm_at(b, c.line, c.joint, {{c.joint, c.deg}});
@@ -737,7 +748,8 @@ TEST(Muscles134, QuadricepsStayInFrontOfTheKneeOverItsRange) {
     q[b.model.joint_index("right_knee_flexion")] = deg * M_PI / 180.0;
     q[b.model.joint_index("right_hip_flexion")] = 0.4;
     const auto reports = check_derivatives(f, q);
-    for (const auto& rep : reports) EXPECT_TRUE(rep.passed()) << deg << " deg\n" << format_reports(reports);
+    for (const auto& rep : reports) EXPECT_TRUE(rep.passed()) << deg << " deg\n"
+                                                              << format_reports(reports);
   }
 }
 

@@ -15,9 +15,9 @@
 #include "dynamics/input_error.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/model_io.hpp"
-#include "problems/cloth/garment_run.hpp"
 #include "problems/cloth/cloth_file.hpp"
 #include "problems/cloth/cloth_pants.hpp"
+#include "problems/cloth/garment_run.hpp"
 #include "problems/common/motion_csv.hpp"
 
 namespace {
@@ -65,7 +65,7 @@ TEST(PantsWearer, EllipsoidPosesFollowTheBodyModelsSegments) {
             hip = model.joint_index("right_hip_flexion"), pelvis = model.joint_index("pelvis_ry");
   const double half = sc.model.bodies[shank].semi_axes.x();
   const double thigh_half = sc.model.bodies[thigh].semi_axes.x();
-  ASSERT_NEAR(2 * half, 0.434 + 0.06, 1e-9);        // knee–ankle length + extend
+  ASSERT_NEAR(2 * half, 0.434 + 0.06, 1e-9);         // knee–ankle length + extend
   ASSERT_NEAR(2 * thigh_half, 0.4222 + 0.10, 1e-9);  // hip–knee length + extends
   predyn::Data data(model);
   double worst = 0.0;

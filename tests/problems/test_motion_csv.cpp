@@ -24,8 +24,8 @@
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/model_io.hpp"
 #include "dynamics/whole_body.hpp"
-#include "problems/common/atomic_file.hpp"
 #include "problems/cli/inverse_dynamics_command.hpp"
+#include "problems/common/atomic_file.hpp"
 #include "problems/common/motion_csv.hpp"
 
 using namespace predyn;
@@ -322,7 +322,8 @@ class motion_csv : public ::testing::Test {
 TEST_F(motion_csv, ReadsColumnsInAnyOrderIntoModelOrder) {
   // Columns permuted, Windows line ends, trailing blanks, a byte-order mark, blank lines at the end.
   const std::string text =
-      "\xEF\xBB\xBF" "elbow, time ,lift,shoulder  \r\n"
+      "\xEF\xBB\xBF"
+      "elbow, time ,lift,shoulder  \r\n"
       "0.2,0,0,0.1\r\n"
       "0.3,0.1,0.01,0.2 \t\r\n"
       "0.35,0.2,+0.02,0.25\r\n"
@@ -463,8 +464,8 @@ TEST_F(motion_csv, RejectsBlankLinesBetweenSamples) {
 }
 
 TEST_F(motion_csv, FormatCsvRoundTripsEveryDoubleExactly) {
-  const std::vector<double> values{0.1,     1.0 / 3.0,          -0.0,   1e-300, 4.9406564584124654e-324, DBL_MAX,
-                                   -2.5,    std::numbers::pi * 1e10, 1e22,   123456789.123456789,   -DBL_MIN, 7.0};
+  const std::vector<double> values{0.1, 1.0 / 3.0, -0.0, 1e-300, 4.9406564584124654e-324, DBL_MAX,
+                                   -2.5, std::numbers::pi * 1e10, 1e22, 123456789.123456789, -DBL_MIN, 7.0};
   Eigen::MatrixXd rows(3, 4);
   for (int i = 0; i < 12; ++i) rows(i / 4, i % 4) = values[i];
   const std::string text = format_csv({"a", "b", "c", "d"}, rows);
@@ -648,9 +649,7 @@ TEST(motion_inverse_dynamics, StaticPostureZmpIsTheCentreOfMassGroundProjection)
   // A non-trivial posture: pelvis moved, turned and tilted, one knee bent, hips and ankles off zero.
   std::vector<double> q(model.nq, 0.0);
   const std::vector<std::pair<const char*, double>> pose{
-      {"pelvis_tx", 0.4}, {"pelvis_ty", -0.1}, {"pelvis_tz", -0.05}, {"pelvis_rz", 0.3}, {"pelvis_rx", 0.05},
-      {"pelvis_ry", 0.1}, {"right_hip_flexion", 0.35}, {"right_knee_flexion", 0.8}, {"left_hip_adduction", -0.1},
-      {"left_ankle_dorsiflexion", 0.15}, {"right_ankle_inversion", 0.1}, {"left_hip_rotation", 0.2}};
+      {"pelvis_tx", 0.4}, {"pelvis_ty", -0.1}, {"pelvis_tz", -0.05}, {"pelvis_rz", 0.3}, {"pelvis_rx", 0.05}, {"pelvis_ry", 0.1}, {"right_hip_flexion", 0.35}, {"right_knee_flexion", 0.8}, {"left_hip_adduction", -0.1}, {"left_ankle_dorsiflexion", 0.15}, {"right_ankle_inversion", 0.1}, {"left_hip_rotation", 0.2}};
   for (const auto& [name, v] : pose) q[model.joint_index(name)] = v;
   std::string text = "time";
   for (const Joint& j : model.joints) text += "," + j.name;

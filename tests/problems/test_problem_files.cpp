@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "ocp/terms.hpp"
-#include "problems/common/problem_file.hpp"
 #include "problems/cli/solve_command.hpp"
+#include "problems/common/problem_file.hpp"
 #include "solvers/solver.hpp"
 #include "support/ocp_examples.hpp"
 
@@ -106,7 +106,8 @@ InputError load_error(const std::string& text, const std::string& file = "bad.ya
   } catch (const InputError& e) {
     return e;
   }
-  ADD_FAILURE() << "expected an InputError for:\n" << text;
+  ADD_FAILURE() << "expected an InputError for:\n"
+                << text;
   return InputError(file, 0, 0, "no error");
 }
 
@@ -123,7 +124,8 @@ TEST(ProblemFileExamples, EveryExampleLoadsAndPassesTheWholeNlpDerivativeCheck) 
     const std::string path = entry.path().string();
     std::ostringstream out;
     // initial guess + 3 random points near it, random multipliers: the CLI's check
-    EXPECT_EQ(run_check_problem_gradients(path, 4, 7, out), 0) << path << "\n" << out.str();
+    EXPECT_EQ(run_check_problem_gradients(path, 4, 7, out), 0) << path << "\n"
+                                                               << out.str();
     const LoadedProblem lp = load_problem_file(path);
     EXPECT_TRUE(lp.problem->finalized());
     EXPECT_EQ(lp.fnv1a64.size(), 16u);
@@ -364,8 +366,9 @@ TEST(ProblemFileErrors, WrongParameterTypeNamesLineColumnAndExpectation) {
     EXPECT_NE(std::string(e.what()).find("expected a list of 1 number"), std::string::npos) << e.what();
   }
   {  // wrong type in a phase
-    const InputError e = load_error("phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
-                                    "    parametrization: {type: bspline, control_points: eight, nodes: 21}\n");
+    const InputError e = load_error(
+        "phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
+        "    parametrization: {type: bspline, control_points: eight, nodes: 21}\n");
     EXPECT_EQ(e.line(), 5);
     EXPECT_EQ(e.column(), 54);
     EXPECT_NE(std::string(e.what()).find("expected an integer, got 'eight'"), std::string::npos) << e.what();
@@ -389,22 +392,25 @@ TEST(ProblemFileErrors, WrongParameterTypeNamesLineColumnAndExpectation) {
 
 TEST(ProblemFileErrors, UnknownPhaseChannelAndComponent) {
   {
-    const InputError e = load_error(std::string(kMinimal) + "  - type: integral_squares\n    phase: mvoe\n"
-                                                            "    parameters: {channel: qdd}\n");
+    const InputError e = load_error(std::string(kMinimal) +
+                                    "  - type: integral_squares\n    phase: mvoe\n"
+                                    "    parameters: {channel: qdd}\n");
     EXPECT_EQ(e.line(), 8);
     EXPECT_EQ(e.column(), 12);
     EXPECT_NE(std::string(e.what()).find("unknown phase 'mvoe' (phases: move)"), std::string::npos) << e.what();
   }
   {
-    const InputError e = load_error(std::string(kMinimal) + "  - type: integral_squares\n    phase: move\n"
-                                                            "    parameters: {channel: qddd}\n");
+    const InputError e = load_error(std::string(kMinimal) +
+                                    "  - type: integral_squares\n    phase: move\n"
+                                    "    parameters: {channel: qddd}\n");
     EXPECT_EQ(e.line(), 9);
     EXPECT_EQ(e.column(), 27);
     EXPECT_NE(std::string(e.what()).find("no channel 'qddd' (valid: q, qd, qdd)"), std::string::npos) << e.what();
   }
   {
-    const InputError e = load_error(std::string(kMinimal) + "  - type: integral_squares\n    phase: move\n"
-                                                            "    parameters: {channel: q, components: [3]}\n");
+    const InputError e = load_error(std::string(kMinimal) +
+                                    "  - type: integral_squares\n    phase: move\n"
+                                    "    parameters: {channel: q, components: [3]}\n");
     EXPECT_EQ(e.line(), 9);
     EXPECT_EQ(e.column(), 43);
     EXPECT_NE(std::string(e.what()).find("component 3 out of range"), std::string::npos) << e.what();
@@ -417,8 +423,9 @@ TEST(ProblemFileErrors, BodyTermWithoutAModel) {
   EXPECT_EQ(e.column(), 12);
   EXPECT_NE(std::string(e.what()).find("needs a body model"), std::string::npos) << e.what();
   // from_model without a model
-  const InputError f = load_error("phases:\n  - name: move\n    duration: 2.0\n    from_model: true\n"
-                                  "    parametrization: {type: bspline, control_points: 8, nodes: 21}\n");
+  const InputError f = load_error(
+      "phases:\n  - name: move\n    duration: 2.0\n    from_model: true\n"
+      "    parametrization: {type: bspline, control_points: 8, nodes: 21}\n");
   EXPECT_EQ(f.line(), 4);
   EXPECT_EQ(f.column(), 17);
   EXPECT_NE(std::string(f.what()).find("needs a body model"), std::string::npos) << f.what();
@@ -440,8 +447,9 @@ TEST(ProblemFileErrors, YamlSyntaxError) {
 
 TEST(ProblemFileErrors, OtherSemanticErrors) {
   // Simpson needs an odd number of nodes
-  InputError e = load_error("phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
-                            "    parametrization: {type: bspline, control_points: 8, nodes: 20}\n");
+  InputError e = load_error(
+      "phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
+      "    parametrization: {type: bspline, control_points: 8, nodes: 20}\n");
   EXPECT_EQ(e.line(), 5);
   EXPECT_NE(std::string(e.what()).find("odd number of nodes"), std::string::npos) << e.what();
   // minimum time on a fixed duration
@@ -454,14 +462,16 @@ TEST(ProblemFileErrors, OtherSemanticErrors) {
   EXPECT_EQ(e.column(), 5);
   EXPECT_NE(std::string(e.what()).find("unknown key 'duraton'"), std::string::npos) << e.what();
   // unknown dynamics
-  e = load_error("phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
-                 "    parametrization: {type: collocation, scheme: trapezoidal, intervals: 4, dynamics: pendulum}\n");
+  e = load_error(
+      "phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
+      "    parametrization: {type: collocation, scheme: trapezoidal, intervals: 4, dynamics: pendulum}\n");
   EXPECT_EQ(e.line(), 5);
   EXPECT_NE(std::string(e.what()).find("registered: brachistochrone, double_integrator"), std::string::npos) << e.what();
   // collocation: tau must be a node
-  e = load_error("phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
-                 "    parametrization: {type: collocation, scheme: trapezoidal, intervals: 4, dynamics: double_integrator}\n"
-                 "terms:\n  - {type: boundary, phase: move, where: {tau: 0.3}, parameters: {channel: x, value: 0}}\n");
+  e = load_error(
+      "phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
+      "    parametrization: {type: collocation, scheme: trapezoidal, intervals: 4, dynamics: double_integrator}\n"
+      "terms:\n  - {type: boundary, phase: move, where: {tau: 0.3}, parameters: {channel: x, value: 0}}\n");
   EXPECT_EQ(e.line(), 7);
   EXPECT_NE(std::string(e.what()).find("must be a node"), std::string::npos) << e.what();
   // unknown solver
@@ -475,8 +485,9 @@ TEST(ProblemFileErrors, OtherSemanticErrors) {
   EXPECT_EQ(e.column(), 5);
   EXPECT_NE(std::string(e.what()).find("duplicate key 'name'"), std::string::npos) << e.what();
   // qd bounds on a B-spline phase
-  e = load_error("phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
-                 "    parametrization: {type: bspline, control_points: 8, nodes: 21}\n    bounds: {qd: {upper: 1}}\n");
+  e = load_error(
+      "phases:\n  - name: move\n    duration: 2.0\n    dimension: 1\n"
+      "    parametrization: {type: bspline, control_points: 8, nodes: 21}\n    bounds: {qd: {upper: 1}}\n");
   EXPECT_EQ(e.line(), 6);
   EXPECT_NE(std::string(e.what()).find("path_bounds"), std::string::npos) << e.what();
 }
@@ -518,9 +529,10 @@ TEST(ProblemFileFeatures, JointNamesWindowsAndPathBoundsOnTheArm) {
   ASSERT_TRUE(solvers::succeeded(free_r.status));
   LoadedProblem lp = load_variant(
       "planar_arm_point_to_point",
-      {{"  - name: effort\n", "  - {name: elbow speed, type: path_bounds, phase: reach, where: {window: [0.25, 0.75]},"
-                              " parameters: {channel: qd, components: [elbow], lower: -1.0, upper: 1.0}}\n"
-                              "  - name: effort\n"}});
+      {{"  - name: effort\n",
+        "  - {name: elbow speed, type: path_bounds, phase: reach, where: {window: [0.25, 0.75]},"
+        " parameters: {channel: qd, components: [elbow], lower: -1.0, upper: 1.0}}\n"
+        "  - name: effort\n"}});
   const auto r = solve(lp);
   ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
   EXPECT_GT(r.objective, free_r.objective * (1 + 1e-4));
@@ -637,7 +649,7 @@ terms:
   EXPECT_NEAR(q1[1], 0.0, 1e-8);  // free, and left at rest by the effort
   EXPECT_NEAR(lp.problem->sample(ph, 1, 1.0, r.x).norm(), 0.0, 1e-8);
   EXPECT_NEAR(lp.problem->sample(ph, 0, 0.37, r.x)[0], 0.2, 1e-7);  // active bound between nodes
-  EXPECT_GT(r.objective, 1.5);                                       // costlier than the free cubic
+  EXPECT_GT(r.objective, 1.5);                                      // costlier than the free cubic
 }
 
 TEST(ProblemFileFeatures, ArmByCollocationWithTorqueEpigraph) {
@@ -754,9 +766,10 @@ TEST(SolveCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
   write_text(file, std::string(kMinimal) + "  - {type: integral_cubes, phase: move}\n");
   std::ostringstream err;
   EXPECT_EQ(run_solve(file, "", "", out.string(), false, err), 2);
-  EXPECT_EQ(err.str(), "predyn: error: " + file + ":7:12: unknown term type 'integral_cubes' (valid types: boundary, "
-                       "continuity, hand_grasp, integral_squares, joint_torque_minmax, joint_torque_squares, minimum_time, "
-                       "minmax, path_bounds, periodicity)\n");
+  EXPECT_EQ(err.str(), "predyn: error: " + file +
+                           ":7:12: unknown term type 'integral_cubes' (valid types: boundary, "
+                           "continuity, hand_grasp, integral_squares, joint_torque_minmax, joint_torque_squares, minimum_time, "
+                           "minmax, path_bounds, periodicity)\n");
   EXPECT_EQ(read_text((out / "solution.csv").string()), "previous\n") << "a previous result stays untouched";
   EXPECT_EQ(count_entries(out), 1);
 

@@ -55,7 +55,7 @@ TEST_P(EveryTerm, DeclaredLinearInputsLeaveTheirJacobianColumnsUnchanged) {
       for (int r = 0; r < no; ++r) {
         if (!pattern(r, i)) continue;
         EXPECT_NEAR(Jx(r, i), Jy(r, i), 1e-9 * (1.0 + std::abs(Jx(r, i)))) << sample.name << " row " << r
-                                                                               << " input " << i;
+                                                                           << " input " << i;
       }
     }
   }

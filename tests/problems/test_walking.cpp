@@ -11,8 +11,8 @@
 #include "dynamics/input_error.hpp"
 #include "ocp/nlp_check.hpp"
 #include "problems/walking/walk.hpp"
-#include "problems/walking/walking_stage.hpp"
 #include "problems/walking/walking_file.hpp"
+#include "problems/walking/walking_stage.hpp"
 #include "support/shipped_models.hpp"
 
 using namespace predyn;
@@ -21,7 +21,7 @@ namespace {
 WalkingStageSpec small_spec(WalkingMode mode) {
   WalkingStageSpec s;
   s.mode = mode;
-  s.nodes = 11;  // phase boundaries 0.1, 0.5, 0.6 fall on nodes of 11
+  s.nodes = 11;              // phase boundaries 0.1, 0.5, 0.6 fall on nodes of 11
   s.gait.heel_rocker = 0.1;  // the default 0.05 needs nodes every 0.05
   s.control_points = 8;
   return s;
@@ -201,17 +201,17 @@ TEST(WalkingStage, ContactForcesVanishWhereContactBeginsOrEnds) {
   p.bounds(lo, hi, glo, ghi);
   const int off = p.variable_offset(w.forces), nc = 8;
   auto fz_max = [&](int k, int c) { return hi[off + (k * nc + c) * 3 + 2]; };
-  EXPECT_EQ(fz_max(0, 0), 0.0);   // right heel strike at node 0 (periodic: swing before it)
-  EXPECT_GT(fz_max(1, 0), 0.0);   // the right heel loaded in foot flat
-  EXPECT_EQ(fz_max(4, 0), 0.0);   // heel-off at 0.4
-  EXPECT_EQ(fz_max(6, 1), 0.0);   // right toe-off at 0.6 (met1)
+  EXPECT_EQ(fz_max(0, 0), 0.0);  // right heel strike at node 0 (periodic: swing before it)
+  EXPECT_GT(fz_max(1, 0), 0.0);  // the right heel loaded in foot flat
+  EXPECT_EQ(fz_max(4, 0), 0.0);  // heel-off at 0.4
+  EXPECT_EQ(fz_max(6, 1), 0.0);  // right toe-off at 0.6 (met1)
   EXPECT_GT(fz_max(5, 1), 0.0);
   ASSERT_GE(w.forces_between.index, 0);
   const int ob = p.variable_offset(w.forces_between);
   auto between_fz_max = [&](int k, int c) { return hi[ob + k * nc * 3 * w.force_points + c * 3 + 2]; };  // first sample
-  EXPECT_GT(between_fz_max(0, 0), 0.0);  // heel in contact on nodes 0 and 1
-  EXPECT_EQ(between_fz_max(6, 1), 0.0);  // right met1 off after toe-off
-  EXPECT_EQ(between_fz_max(4, 0), 0.0);  // heel off after heel-off
+  EXPECT_GT(between_fz_max(0, 0), 0.0);                                                                  // heel in contact on nodes 0 and 1
+  EXPECT_EQ(between_fz_max(6, 1), 0.0);                                                                  // right met1 off after toe-off
+  EXPECT_EQ(between_fz_max(4, 0), 0.0);                                                                  // heel off after heel-off
 }
 
 TEST(WalkingStage, HeelRockerEndsBeforeTheOtherToeOffAndSamplesKeepMargins) {
@@ -497,7 +497,7 @@ TEST(WalkingFiles, TheWholeBodyFinalStageHasNodeIntervalsShortEnoughToReplayALoa
   const WalkingStageFile wb = load_walking_stage_file(dir + "whole_body/final.yaml");
   const double stride = 2.0 * wb.spec.gait.step_length / wb.spec.gait.speed;
   EXPECT_LE(stride / (wb.spec.nodes - 1), 0.03);
-  EXPECT_GT(wb.spec.control_points, 28);  // 28 left the warm start unconverged with 41 nodes
+  EXPECT_GT(wb.spec.control_points, 28);                                    // 28 left the warm start unconverged with 41 nodes
   const WalkingStageFile lb = load_walking_stage_file(dir + "final.yaml");  // rigid feet: the stride's nodes
   EXPECT_EQ(lb.spec.nodes, 21);
 }

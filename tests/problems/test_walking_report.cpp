@@ -25,11 +25,11 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
-constexpr int S = 200;                      // samples per gait cycle
-constexpr int kStance = 120;                // 60 % of S: stance spans samples [0, 120] of the cycle
-constexpr double kCadence = 110.0;          // steps/min
-constexpr double kCycle = 120.0 / kCadence; // s
-constexpr double kSpeed = 1.2;              // m/s
+constexpr int S = 200;                       // samples per gait cycle
+constexpr int kStance = 120;                 // 60 % of S: stance spans samples [0, 120] of the cycle
+constexpr double kCadence = 110.0;           // steps/min
+constexpr double kCycle = 120.0 / kCadence;  // s
+constexpr double kSpeed = 1.2;               // m/s
 
 /// Periodic bump (von Mises): 1 at phase c, falling off with concentration k.
 double bump(double phase, double c, double k) { return std::exp(k * (std::cos(2 * kPi * (phase - c)) - 1.0)); }
@@ -166,7 +166,7 @@ TEST(GaitSummary, RecoversKnownGaitOverSeveralStages) {
   const Model model = load_shipped_or_random("lower_body_18dof.yaml");
   const WalkingTrajectory w = synthetic_walk(model, 3);
   const GaitSummary g = summarize_gait(w);
-  EXPECT_FALSE(g.periodic);  // three stages: never treated as one repeating stride
+  EXPECT_FALSE(g.periodic);      // three stages: never treated as one repeating stride
   EXPECT_EQ(g.cycles_right, 2);  // heel strikes at T, 2T, 3T (the first stance starts with the data)
   EXPECT_EQ(g.cycles_left, 2);   // at T/2, 3T/2, 5T/2
   EXPECT_EQ(g.steps, 6);
@@ -220,7 +220,7 @@ TEST(GaitSummary, PeriodicStrideSampledHeelStrikeToHeelStrike) {
   EXPECT_TRUE(std::isnan(h.stance.value));
   EXPECT_TRUE(std::isnan(h.knee_flexion_swing.value));
   EXPECT_FALSE(h.notes.empty());
-  EXPECT_NEAR(h.speed.value, kSpeed, 1e-9);  // the CoM advance over the span, said in a note
+  EXPECT_NEAR(h.speed.value, kSpeed, 1e-9);      // the CoM advance over the span, said in a note
   EXPECT_NEAR(h.cadence.value, kCadence, 1e-9);  // one step time: left strike to right strike
 }
 

@@ -104,8 +104,8 @@ class Hs71 : public TestNlp {
         2 * x[2], 2 * x[3];
   }
   void hess(ConstVecRef x, double s, ConstVecRef l, VecRef o) override {
-    o << s * 2 * x[3] + 2 * l[1],                                   // (0,0)
-        s * x[3] + l[0] * x[2] * x[3], 2 * l[1],                    // (1,0) (1,1)
+    o << s * 2 * x[3] + 2 * l[1],                                     // (0,0)
+        s * x[3] + l[0] * x[2] * x[3], 2 * l[1],                      // (1,0) (1,1)
         s * x[3] + l[0] * x[1] * x[3], l[0] * x[0] * x[3], 2 * l[1],  // (2,0..2)
         s * (2 * x[0] + x[1] + x[2]) + l[0] * x[1] * x[2], s * x[0] + l[0] * x[0] * x[2],
         s * x[0] + l[0] * x[0] * x[1], 2 * l[1];  // (3,0..3)

@@ -217,9 +217,9 @@ Eigen::VectorXd newton_euler_torques(const predyn::Model& model, const Eigen::Ve
 }
 
 Eigen::Vector2d planar_two_link_torques(double l1, double lc1, double lc2, double m1, double m2,
-                                         double I1, double I2, double g,
-                                         const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
-                                         const Eigen::Vector2d& qdd) {
+                                        double I1, double I2, double g,
+                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
+                                        const Eigen::Vector2d& qdd) {
   const double c1 = std::cos(q[0]);
   const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
   const double c12 = std::cos(q[0] + q[1]);

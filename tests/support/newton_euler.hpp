@@ -59,9 +59,9 @@ Eigen::VectorXd newton_euler_torques(const predyn::Model& model, const Eigen::Ve
 ///   τ1  = d11 q̈1 + d12 q̈2 + h (2 q̇1 q̇2 + q̇2²) + φ1
 ///   τ2  = d21 q̈1 + d22 q̈2 − h q̇1² + φ2
 Eigen::Vector2d planar_two_link_torques(double l1, double lc1, double lc2, double m1, double m2,
-                                         double I1, double I2, double g,
-                                         const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
-                                         const Eigen::Vector2d& qdd);
+                                        double I1, double I2, double g,
+                                        const Eigen::Vector2d& q, const Eigen::Vector2d& qd,
+                                        const Eigen::Vector2d& qdd);
 
 /// Whole-body centre of mass in the world at q: Σ m_j c_j / Σ m_j over the joints with a segment.
 /// Returns the zero vector for a massless model.

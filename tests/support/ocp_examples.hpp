@@ -19,7 +19,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Rest-to-rest over distance D in time T, minimize ∫ q̈² dt: optimum 12 D² / T³ (cubic q).
 inline std::unique_ptr<OcpProblem> double_integrator_bspline(double D, double T, int degree, int control_points,
-                                                              bool free_duration) {
+                                                             bool free_duration) {
   auto p = std::make_unique<OcpProblem>();
   const Duration dur = free_duration ? Duration::variable(T, T, T) : Duration::fixed(T);
   const PhaseId ph = p->add_bspline_phase("move", 1, degree, control_points, dur, 21);
@@ -30,7 +30,8 @@ inline std::unique_ptr<OcpProblem> double_integrator_bspline(double D, double T,
   p->add_constraint("end position", id, {p->channel_at(ph, 0, K - 1)}, vec({D}), vec({D}));
   p->add_constraint("end velocity", id, {p->channel_at(ph, 1, K - 1)}, vec({0}), vec({0}));
   auto sq = std::make_shared<WeightedSquaresTerm>(vec({1.0}));
-  p->add_integral_cost("effort", sq, ph, [&](int k) { return std::vector<Input>{p->channel_at(ph, 2, k)}; }, 1.0);
+  p->add_integral_cost(
+      "effort", sq, ph, [&](int k) { return std::vector<Input>{p->channel_at(ph, 2, k)}; }, 1.0);
   VecX guess(control_points);
   for (int j = 0; j < control_points; ++j) guess[j] = D * j / (control_points - 1.0);
   p->set_initial(p->trajectory_variable(ph), guess);
@@ -51,14 +52,15 @@ inline void rest_to_rest(OcpProblem& p, PhaseId ph, double D, double v0) {
 
 /// Same task by collocation: x = (q, v), u = a.
 inline std::unique_ptr<OcpProblem> double_integrator_collocation(double D, double T, int intervals,
-                                                                  CollocationScheme scheme, bool free_duration) {
+                                                                 CollocationScheme scheme, bool free_duration) {
   auto p = std::make_unique<OcpProblem>();
   const Duration dur = free_duration ? Duration::variable(T, T, T) : Duration::fixed(T);
   const PhaseId ph = p->add_collocation_phase("move", 2, 1, intervals, dur, scheme,
                                               std::make_shared<DoubleIntegratorOde>(1));
   rest_to_rest(*p, ph, D, D / T);
   auto sq = std::make_shared<WeightedSquaresTerm>(vec({1.0}));
-  p->add_integral_cost("effort", sq, ph, [&](int k) { return std::vector<Input>{p->channel_at(ph, 1, k)}; }, 1.0);
+  p->add_integral_cost(
+      "effort", sq, ph, [&](int k) { return std::vector<Input>{p->channel_at(ph, 1, k)}; }, 1.0);
   p->finalize();
   return p;
 }
