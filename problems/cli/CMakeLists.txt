@@ -1,6 +1,7 @@
 # problems/cli/: the `predyn` command line. A leaf: the commands are a library only so that tests
 # can run them; nothing else links it.
 add_library(predyn_cli STATIC
+  check_gradients_command.cpp
   cloth_command.cpp
   hand_command.cpp
   inverse_dynamics_command.cpp

@@ -1,12 +1,12 @@
 // predyn — the command line. Exit status: 0 success, 1 a check or solve failed (results kept),
 // 2 bad input (nothing written).
-#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
 #include "dynamics/input_error.hpp"
 #include "dynamics/model_io.hpp"
+#include "problems/cli/check_gradients_command.hpp"
 #include "problems/cli/cloth_command.hpp"
 #include "problems/cli/hand_command.hpp"
 #include "problems/cli/inverse_dynamics_command.hpp"
@@ -15,8 +15,6 @@
 #include "problems/cli/solve_command.hpp"
 #include "problems/cli/walk_command.hpp"
 #include "problems/common/data_paths.hpp"
-#include "problems/common/dynamics_checks.hpp"
-#include "problems/common/motion_csv.hpp"
 
 namespace {
 
@@ -25,54 +23,121 @@ int fail(const std::string& message) {
   return 2;
 }
 
-}  // namespace
+/// `predyn info MODEL`.
+struct InfoArgs {
+  CLI::App* cmd = nullptr;
+  std::string model;
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{"predyn — predictive dynamics of digital humans by optimization"};
-  app.require_subcommand(1);
+/// `predyn inverse-dynamics --model --motion --out`.
+struct InverseDynamicsArgs {
+  CLI::App* cmd = nullptr;
+  std::string model, motion, out;
+};
 
-  std::string info_model;
-  auto* info = app.add_subcommand("info", "Print a body model: joint tree, DOF table with limits, segments, points");
-  info->add_option("model", info_model, "model file (YAML)")->required();
+/// `predyn check-gradients`: a model (--model, optionally at a motion's samples) or a problem file.
+struct CheckGradientsArgs {
+  CLI::App* cmd = nullptr;
+  std::string model;
+  int states = 100;
+  unsigned seed = 1;
+  std::string problem, motion;
+};
 
-  std::string id_model, id_motion, id_out;
-  auto* id = app.add_subcommand("inverse-dynamics", "Joint torques, ZMP and centre of mass along a motion");
-  id->add_option("--model", id_model, "model file (YAML)")->required();
-  id->add_option("--motion", id_motion, "motion CSV: time, one column per joint (q), optional qd_/qdd_ columns")
+/// `predyn solve FILE`.
+struct SolveArgs {
+  CLI::App* cmd = nullptr;
+  std::string file, solver, hessian, out;
+  bool quiet = false;
+};
+
+/// `predyn walk`.
+struct WalkArgs {
+  CLI::App* cmd = nullptr;
+  predyn::WalkCommandOptions options;
+};
+
+/// `predyn hand torques|forces|grasp`: torques and forces share one set of options.
+struct HandArgs {
+  CLI::App *torques = nullptr, *forces = nullptr, *grasp = nullptr;
+  predyn::HandCommandOptions options;
+  std::string grasp_file, grasp_out;
+  bool grasp_quiet = false;
+};
+
+/// `predyn cloth FILE`.
+struct ClothArgs {
+  CLI::App* cmd = nullptr;
+  predyn::ClothCommandOptions options;
+};
+
+/// `predyn muscles`.
+struct MusclesArgs {
+  CLI::App* cmd = nullptr;
+  predyn::MusclesCommandOptions options;
+};
+
+/// Every subcommand's handle and the options CLI11 fills in; it must stay in place after
+/// registration, since CLI11 writes through pointers to these members.
+struct CommandLine {
+  InfoArgs info;
+  InverseDynamicsArgs id;
+  CheckGradientsArgs cg;
+  SolveArgs solve;
+  WalkArgs walk;
+  HandArgs hand;
+  ClothArgs cloth;
+  MusclesArgs muscles;
+};
+
+/// Registers `info`.
+void add_info(CLI::App& app, InfoArgs& a) {
+  a.cmd = app.add_subcommand("info", "Print a body model: joint tree, DOF table with limits, segments, points");
+  a.cmd->add_option("model", a.model, "model file (YAML)")->required();
+}
+
+/// Registers `inverse-dynamics`.
+void add_inverse_dynamics(CLI::App& app, InverseDynamicsArgs& a) {
+  a.cmd = app.add_subcommand("inverse-dynamics", "Joint torques, ZMP and centre of mass along a motion");
+  a.cmd->add_option("--model", a.model, "model file (YAML)")->required();
+  a.cmd->add_option("--motion", a.motion, "motion CSV: time, one column per joint (q), optional qd_/qdd_ columns")
       ->required();
-  id->add_option("--out", id_out, "output CSV: time, tau_<joint>..., zmp_x, zmp_y, com_x, com_y, com_z")->required();
+  a.cmd->add_option("--out", a.out, "output CSV: time, tau_<joint>..., zmp_x, zmp_y, com_x, com_y, com_z")->required();
+}
 
-  std::string cg_model;
-  int cg_states = 100;
-  unsigned cg_seed = 1;
-  std::string cg_problem;
-  auto* cg = app.add_subcommand("check-gradients",
-                                "Compare every analytic derivative of a model, or of a problem file's whole NLP, "
-                                "with finite differences");
-  auto* cg_model_opt = cg->add_option("--model", cg_model, "model file (YAML)");
-  cg->add_option("problem", cg_problem, "problem file (YAML, docs/problem-format.md): check its whole NLP instead")
-      ->excludes(cg_model_opt);
-  cg->add_option("--states", cg_states,
-                 "random states per quantity (problem file: points, the initial guess first; default 5)")
+/// Registers `check-gradients` (--model and a problem file exclude each other).
+void add_check_gradients(CLI::App& app, CheckGradientsArgs& a) {
+  a.cmd = app.add_subcommand("check-gradients",
+                             "Compare every analytic derivative of a model, or of a problem file's whole NLP, "
+                             "with finite differences");
+  auto* model_opt = a.cmd->add_option("--model", a.model, "model file (YAML)");
+  a.cmd->add_option("problem", a.problem, "problem file (YAML, docs/problem-format.md): check its whole NLP instead")
+      ->excludes(model_opt);
+  a.cmd->add_option("--states", a.states,
+                    "random states per quantity (problem file: points, the initial guess first; default 5)")
       ->check(CLI::Range(1, 1000000));
-  cg->add_option("--seed", cg_seed, "random seed");
-  std::string cg_motion;
-  cg->add_option("--motion", cg_motion, "check at every sample of this motion CSV instead of at random states");
+  a.cmd->add_option("--seed", a.seed, "random seed");
+  a.cmd->add_option("--motion", a.motion, "check at every sample of this motion CSV instead of at random states");
+}
 
-  std::string solve_file, solve_solver, solve_hessian, solve_out;
-  bool solve_quiet = false;
-  auto* solve = app.add_subcommand("solve", "Solve a problem file; write DIR/solution.csv and DIR/summary.json");
-  solve->add_option("problem", solve_file, "problem file (YAML, docs/problem-format.md)")->required();
-  solve->add_option("--solver", solve_solver, "override the file's solver")
+/// Registers `solve`.
+void add_solve(CLI::App& app, SolveArgs& a) {
+  a.cmd = app.add_subcommand("solve", "Solve a problem file; write DIR/solution.csv and DIR/summary.json");
+  a.cmd->add_option("problem", a.file, "problem file (YAML, docs/problem-format.md)")->required();
+  a.cmd->add_option("--solver", a.solver, "override the file's solver")
       ->check(CLI::IsMember(predyn::solvers::solver_names()));
-  solve->add_option("--hessian", solve_hessian, "override the file's Hessian mode (Ipopt)")
+  a.cmd->add_option("--hessian", a.hessian, "override the file's Hessian mode (Ipopt)")
       ->check(CLI::IsMember({"exact", "lbfgs"}));
-  solve->add_option("--out", solve_out, "output directory (default results/<problem file stem>)");
-  solve->add_flag("--quiet", solve_quiet, "no solver progress lines and no result line");
+  a.cmd->add_option("--out", a.out, "output directory (default results/<problem file stem>)");
+  a.cmd->add_flag("--quiet", a.quiet, "no solver progress lines and no result line");
+}
 
-  predyn::WalkCommandOptions walk;
+/// Registers `walk`.
+void add_walk(CLI::App& app, WalkArgs& a) {
+  predyn::WalkCommandOptions& walk = a.options;
   auto* wk = app.add_subcommand(
       "walk", "Predict walking over a distance: initial stage, repeated normal stride, final stage (Fig. 2)");
+  a.cmd = wk;
   wk->add_option("--distance", walk.distance, "m, from standing to standing")->check(CLI::PositiveNumber);
   wk->add_option("--step-length", walk.step_length, "m (default: the stage files')");
   wk->add_option("--speed", walk.speed, "m/s (default: the stage files')");
@@ -84,9 +149,11 @@ int main(int argc, char** argv) {
                  "folder with initial.yaml, normal.yaml, final.yaml (default: problems/walking in the data folder)");
   wk->add_option("--out", walk.out_dir, "output directory");
   wk->add_flag("--quiet", walk.quiet, "no solver progress lines");
+}
 
-  // hand biomechanics: forces -> torques (Eq. 9-11) and torques -> forces (Eq. 12-16)
-  predyn::HandCommandOptions hand_opts;
+/// Registers `hand` and its subcommands: forces -> torques (Eq. 9-11), torques -> forces (Eq. 12-16), grasp.
+void add_hand(CLI::App& app, HandArgs& a) {
+  predyn::HandCommandOptions& hand_opts = a.options;
   auto* hand_cmd = app.add_subcommand("hand", "Hand statics: contact loads <-> joint torques (docs/hand.md)");
   hand_cmd->require_subcommand(1);
   auto* hand_tq = hand_cmd->add_subcommand("torques", "Joint torques of contact loads: tau = sum J_k^T F_k (Eq. 11)");
@@ -101,31 +168,93 @@ int main(int argc, char** argv) {
   hand_fc->add_option("--torques", hand_opts.torques_file, "torque CSV with columns joint, torque")->required();
   hand_fc->add_option("--contacts", hand_opts.contacts_file, "contact set YAML (default: one normal force per link)");
   hand_fc->add_flag("--nonnegative", hand_opts.nonnegative, "non-negative least squares on normal forces");
-  std::string hand_grasp_file, hand_grasp_out;
-  bool hand_grasp_quiet = false;
   auto* hand_gr = hand_cmd->add_subcommand("grasp", "Solve a hand_grasp problem file and report tau/tau_max and grasp quality");
-  hand_gr->add_option("problem", hand_grasp_file, "problem file with a hand_grasp term")->required();
-  hand_gr->add_option("--out", hand_grasp_out, "output directory (default results/<file stem>)");
-  hand_gr->add_flag("--quiet", hand_grasp_quiet, "no solver progress and no table");
+  hand_gr->add_option("problem", a.grasp_file, "problem file with a hand_grasp term")->required();
+  hand_gr->add_option("--out", a.grasp_out, "output directory (default results/<file stem>)");
+  hand_gr->add_flag("--quiet", a.grasp_quiet, "no solver progress and no table");
+  a.torques = hand_tq;
+  a.forces = hand_fc;
+  a.grasp = hand_gr;
+}
 
-  // garments on ellipsoid bodies: docs/cloth.md
-  predyn::ClothCommandOptions cloth_opts;
+/// Registers `cloth`: garments on ellipsoid bodies (docs/cloth.md).
+void add_cloth(CLI::App& app, ClothArgs& a) {
+  predyn::ClothCommandOptions& cloth_opts = a.options;
   auto* cloth_cmd = app.add_subcommand("cloth", "Simulate a garment on moving ellipsoid bodies; resisting torque (docs/cloth.md)");
+  a.cmd = cloth_cmd;
   cloth_cmd->add_option("file", cloth_opts.file, "garment file (YAML, problems/cloth/*.yaml)")->required();
   cloth_cmd->add_option("--out", cloth_opts.out_dir, "output directory (default results/cloth/<name>)");
   cloth_cmd->add_option("--frames-every", cloth_opts.frames_every, "write a VTK frame every N steps")->check(CLI::PositiveNumber);
   cloth_cmd->add_flag("--quiet", cloth_opts.quiet, "no progress line per step");
   cloth_cmd->add_option("--threads", cloth_opts.threads, "threads per evaluation, 1 or 2 (default 2 on a machine with >= 2 cores; same results)")
       ->check(CLI::Range(1, 2));
+}
 
-  // muscle action lines wrapped over obstacles: docs/muscles.md
-  predyn::MusclesCommandOptions muscles_opts;
+/// Registers `muscles`: muscle action lines wrapped over obstacles (docs/muscles.md).
+void add_muscles(CLI::App& app, MusclesArgs& a) {
+  predyn::MusclesCommandOptions& muscles_opts = a.options;
   auto* muscles_cmd = app.add_subcommand("muscles", "Muscle action lines along a motion: lengths, moment arms, paths (docs/muscles.md)");
+  a.cmd = muscles_cmd;
   muscles_cmd->add_option("--model", muscles_opts.model, "model file (YAML)")->required();
   muscles_cmd->add_option("--muscles", muscles_opts.muscles, "action lines and obstacles (YAML, e.g. dynamics/models/muscles_134.yaml)")->required();
   muscles_cmd->add_option("--motion", muscles_opts.motion, "motion CSV: time, one column per joint (q)")->required();
   muscles_cmd->add_option("--out", muscles_opts.out_dir, "output directory: lengths.csv, moment_arms.csv, pull.csv, paths.csv, skeleton.csv, status.csv")->required();
   muscles_cmd->add_option("--via-points", muscles_opts.via_points_per_arc, "floating via points written per wrapped arc (default 8)");
+}
+
+/// Registers every subcommand, in the order `predyn --help` lists them.
+void add_subcommands(CLI::App& app, CommandLine& cl) {
+  add_info(app, cl.info);
+  add_inverse_dynamics(app, cl.id);
+  add_check_gradients(app, cl.cg);
+  add_solve(app, cl.solve);
+  add_walk(app, cl.walk);
+  add_hand(app, cl.hand);
+  add_cloth(app, cl.cloth);
+  add_muscles(app, cl.muscles);
+}
+
+/// `check-gradients`: a problem file's whole NLP, or a model's quantities; --motion goes with --model only.
+int run_check_gradients(const CheckGradientsArgs& a) {
+  if (!a.problem.empty() && !a.motion.empty())
+    return fail("check-gradients: --motion applies to --model, not to a problem file");
+  if (!a.problem.empty())
+    return predyn::run_check_problem_gradients(a.problem, a.cmd->count("--states") ? a.states : 5, a.seed, std::cout);
+  if (a.model.empty()) return fail("check-gradients: give --model MODEL or a problem FILE");
+  return predyn::run_check_model_gradients(a.model, a.motion, a.states, a.seed, std::cout);
+}
+
+/// Runs the subcommand that was parsed; 2 when none of them ran.
+int run_subcommand(CommandLine& cl) {
+  if (*cl.info.cmd) {
+    std::cout << predyn::describe_model(predyn::load_model(cl.info.model));
+    return 0;
+  }
+  const HandArgs& hand = cl.hand;
+  if (*hand.torques) return predyn::run_hand_torques(hand.options, std::cout, std::cerr);
+  if (*hand.forces) return predyn::run_hand_forces(hand.options, std::cout, std::cerr);
+  if (*hand.grasp) return predyn::run_hand_grasp(hand.grasp_file, hand.grasp_out, hand.grasp_quiet, std::cout, std::cerr);
+  if (*cl.cloth.cmd) return predyn::run_cloth(cl.cloth.options, std::cout, std::cerr);
+  if (*cl.muscles.cmd) return predyn::run_muscles(cl.muscles.options, std::cout, std::cerr);
+  if (*cl.id.cmd) return predyn::run_inverse_dynamics(cl.id.model, cl.id.motion, cl.id.out, std::cerr);
+  if (*cl.walk.cmd) {
+    predyn::WalkCommandOptions& walk = cl.walk.options;
+    if (walk.stages_dir.empty()) walk.stages_dir = predyn::data_file("problems/walking");
+    return predyn::run_walk(walk, std::cout, std::cerr);
+  }
+  const SolveArgs& s = cl.solve;
+  if (*s.cmd) return predyn::run_solve(s.file, s.solver, s.hessian, s.out, s.quiet, std::cerr);
+  if (*cl.cg.cmd) return run_check_gradients(cl.cg);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"predyn — predictive dynamics of digital humans by optimization"};
+  app.require_subcommand(1);
+  CommandLine cl;
+  add_subcommands(app, cl);
 
   try {
     app.parse(argc, argv);
@@ -135,54 +264,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*info) {
-      std::cout << predyn::describe_model(predyn::load_model(info_model));
-      return 0;
-    }
-    if (*hand_tq) return predyn::run_hand_torques(hand_opts, std::cout, std::cerr);
-    if (*hand_fc) return predyn::run_hand_forces(hand_opts, std::cout, std::cerr);
-    if (*hand_gr) return predyn::run_hand_grasp(hand_grasp_file, hand_grasp_out, hand_grasp_quiet, std::cout, std::cerr);
-    if (*cloth_cmd) return predyn::run_cloth(cloth_opts, std::cout, std::cerr);
-    if (*muscles_cmd) return predyn::run_muscles(muscles_opts, std::cout, std::cerr);
-    if (*id) return predyn::run_inverse_dynamics(id_model, id_motion, id_out, std::cerr);
-    if (*wk) {
-      if (walk.stages_dir.empty()) walk.stages_dir = predyn::data_file("problems/walking");
-      return predyn::run_walk(walk, std::cout, std::cerr);
-    }
-    if (*solve) return predyn::run_solve(solve_file, solve_solver, solve_hessian, solve_out, solve_quiet, std::cerr);
-    if (*cg && !cg_problem.empty() && !cg_motion.empty())
-      return fail("check-gradients: --motion applies to --model, not to a problem file");
-    if (*cg && !cg_problem.empty())
-      return predyn::run_check_problem_gradients(cg_problem, cg->count("--states") ? cg_states : 5, cg_seed,
-                                                 std::cout);
-    if (*cg && cg_model.empty()) return fail("check-gradients: give --model MODEL or a problem FILE");
-    if (*cg) {
-      const predyn::Model model = predyn::load_model(cg_model);
-      std::vector<predyn::VecX> at;
-      if (!cg_motion.empty()) {
-        const predyn::Motion motion = predyn::read_motion_csv(cg_motion, model);
-        for (Eigen::Index r = 0; r < motion.q.rows(); ++r) {
-          predyn::VecX s(3 * model.nq);
-          s << motion.q.row(r).transpose(), motion.qd.row(r).transpose(), motion.qdd.row(r).transpose();
-          at.push_back(s);
-        }
-      }
-      const auto summary = at.empty() ? predyn::check_model_gradients(model, cg_states, cg_seed)
-                                      : predyn::check_model_gradients_at(model, at, cg_seed);
-      std::cout << fmt::format(
-          "model {}: {} DOF, worst over {} {}states per quantity (worst = error / tolerance, "
-          "passes at <= 1)\n",
-          model.name, model.nq, summary.states, at.empty() ? "random " : "motion ");
-      std::cout << predyn::format_reports(summary.worst);
-      const bool ok = summary.passed();
-      std::cout << (ok ? "all derivatives match finite differences and their declared sparsity\n"
-                       : "MISMATCH: some derivatives disagree with finite differences or their sparsity\n");
-      return ok ? 0 : 1;
-    }
+    return run_subcommand(cl);
   } catch (const predyn::InputError& e) {
     return fail(e.what());
   } catch (const std::exception& e) {
     return fail(e.what());
   }
-  return 2;
 }

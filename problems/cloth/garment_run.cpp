@@ -19,6 +19,7 @@ namespace {
 using cloth::Mat3X;
 using cloth::Vec3;
 
+/// One named 3-vector DataArray of a VTK file, a row per point or cell.
 void append_array(fmt::memory_buffer& b, const char* name, const Mat3X& v) {
   fmt::format_to(std::back_inserter(b), "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\" format=\"ascii\">\n", name);
   for (Eigen::Index i = 0; i < v.cols(); ++i) fmt::format_to(std::back_inserter(b), "{:.9g} {:.9g} {:.9g}\n", v(0, i), v(1, i), v(2, i));
@@ -51,6 +52,7 @@ std::string vtu(const Mat3X& points, const std::vector<std::array<int, 3>>& tris
   return fmt::to_string(b);
 }
 
+/// ParaView collection of frames: (time, file) pairs.
 std::string pvd(const std::vector<std::pair<double, std::string>>& frames) {
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
@@ -90,6 +92,7 @@ std::string bodies_vtu(const cloth::ClothSimulator& sim, double t) {
   return vtu(pts, tris, {}, {{"body", &body_id}});
 }
 
+/// The garment's current shape with contact forces and tractions, displacements, strains and stresses.
 std::string garment_vtu(const cloth::ClothSimulator& sim) {
   const Mat3X& f = sim.contact_forces();
   Mat3X traction = f;
@@ -109,11 +112,11 @@ namespace {
 
 /// CHOLMOD 3 runs parts of its supernodal factorization on OpenMP threads, four of them fixed at
 /// compile time (CHOLMOD_OMP_NUM_THREADS, so OMP_NUM_THREADS does not apply). On a 2-core machine
-/// they only spin against the solver's thread: sleeve_fine.yaml took 50.9 s wall with them, 38.7 s
-/// on one thread and 40.0 s on two. For the length of a garment run every OpenMP region is made
-/// inactive (max-active-levels 0: such regions run on the encountering thread); the previous setting
-/// is restored afterwards. libgomp keeps this setting per thread, so it covers CHOLMOD because the
-/// simulator calls CHOLMOD on the thread that runs simulate_cloth.
+/// they only spin against the solver's thread: sleeve_fine.yaml runs in 50.9 s wall with them,
+/// 38.7 s on one thread and 40.0 s on two. For the length of a garment run every OpenMP region is
+/// made inactive (max-active-levels 0: such regions run on the encountering thread), and the
+/// caller's setting comes back at the end of the run. libgomp keeps this setting per thread, so it
+/// covers CHOLMOD because the simulator calls CHOLMOD on the thread that runs simulate_cloth.
 class OpenMpRegionsSerial {
  public:
   OpenMpRegionsSerial() : saved_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
@@ -125,178 +128,283 @@ class OpenMpRegionsSerial {
   int saved_;
 };
 
-}  // namespace
+/// steps.csv's header: one row per settle and motion step.
+constexpr const char* kStepsCsvHeader =
+    "step,phase,time,angle_deg,resisting_torque_Nm,newton_iterations,lag_iterations,halvings,residual_N,"
+    "membrane_energy_J,bending_energy_J,contact_energy_J,normal_force_x,normal_force_y,normal_force_z,"
+    "friction_force_x,friction_force_y,friction_force_z,max_penetration_mm,contact_nodes,sliding_nodes,"
+    "self_contact_pairs,self_contact_min_distance_mm,slide_mm,step_seconds,factorization_seconds,wrinkled_elements,belt_length_m,"
+    "drag_fallbacks,pinch_torque_Nm\n";
 
-ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_dir, bool quiet, std::ostream& err) {
-  const OpenMpRegionsSerial serial_cholmod;
-  namespace fs = std::filesystem;
-  const auto t_start = std::chrono::steady_clock::now();
-  const bool write = !out_dir.empty();
-  if (write) fs::create_directories(fs::path(out_dir) / "frames");
-  cloth::ClothSimulator sim(sc.model);
-  const auto& model = sim.model();
-  ClothRunResult res;
-  const cloth::BodyMotion* torque_motion = nullptr;
-  for (const auto& m : model.motions)
-    if (m.body == sc.torque_body) torque_motion = &m;
-  // a wearer's joint angle when the file names one (pants on walking legs), else the torque body's rotation
-  cloth::BodyMotion joint_angle;
-  joint_angle.times = sc.angle_times;
-  for (double a : sc.angle_samples_deg) joint_angle.angles.push_back(a * std::numbers::pi / 180.0);
-  if (!joint_angle.times.empty()) torque_motion = &joint_angle;
-  auto angle_deg = [&](double t) { return torque_motion ? torque_motion->angle_at(t) * 180.0 / std::numbers::pi : 0.0; };
-  auto slide_coordinate = [&](double t) {
-    if (sc.slide_body < 0) return 0.0;
-    const cloth::RigidPose pose = sim.body_pose(sc.slide_body, t);
-    double s = 0;
-    for (int i : sc.slide_nodes) s += pose.apply_inverse(sim.positions().col(i)).x();
-    return s / static_cast<double>(sc.slide_nodes.size());
-  };
+/// What one step reports: its row of steps.csv and its progress line.
+struct StepLine {
+  int step;
+  const char* phase;
+  const cloth::StepReport& rep;
+  double seconds, ang, torque, pinch, slide;
+};
 
-  std::string csv =
-      "step,phase,time,angle_deg,resisting_torque_Nm,newton_iterations,lag_iterations,halvings,residual_N,"
-      "membrane_energy_J,bending_energy_J,contact_energy_J,normal_force_x,normal_force_y,normal_force_z,"
-      "friction_force_x,friction_force_y,friction_force_z,max_penetration_mm,contact_nodes,sliding_nodes,"
-      "self_contact_pairs,self_contact_min_distance_mm,slide_mm,step_seconds,factorization_seconds,wrinkled_elements,belt_length_m,"
-      "drag_fallbacks,pinch_torque_Nm\n";
-  std::vector<std::pair<double, std::string>> garment_frames, body_frames;
-  double slide0 = 0.0;
-  std::vector<char> snapshot_taken(sc.snapshot_angles_deg.size(), 0);
-  auto write_frame = [&](int index) {
-    if (!write) return;
-    const std::string g = fmt::format("frames/garment_{:04d}.vtu", index), b = fmt::format("frames/bodies_{:04d}.vtu", index);
-    write_file_atomically((fs::path(out_dir) / g).string(), garment_vtu(sim));
-    write_file_atomically((fs::path(out_dir) / b).string(), bodies_vtu(sim, sim.time()));
-    garment_frames.emplace_back(sim.time(), g);
-    body_frames.emplace_back(sim.time(), b);
-  };
-  auto finish = [&](const std::string& status) {
-    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    if (!write) return;
-    write_file_atomically((fs::path(out_dir) / "steps.csv").string(), csv);
-    write_file_atomically((fs::path(out_dir) / "garment.pvd").string(), pvd(garment_frames));
-    write_file_atomically((fs::path(out_dir) / "bodies.pvd").string(), pvd(body_frames));
-    nlohmann::ordered_json j;
-    j["name"] = sc.name;
-    j["file"] = sc.file;
-    j["status"] = status;
-    if (!res.message.empty()) j["message"] = res.message;
-    j["nodes"] = model.mesh.num_nodes();
-    j["triangles"] = model.mesh.num_triangles();
-    j["steps_done"] = res.steps_done;
-    j["steps"] = sc.steps;
-    j["final_angle_deg"] = res.final_angle_deg;
-    j["peak_resisting_torque_Nm"] = res.peak_torque;
-    j["final_resisting_torque_Nm"] = res.final_torque;
-    j["peak_pinch_torque_Nm"] = res.peak_pinch_torque;  // the part from fabric pinched between two bodies
-    j["final_slide_mm"] = res.final_slide * 1e3;
-    j["max_penetration_mm"] = res.max_penetration * 1e3;
-    // detected, not resolved: the paper stops its sleeve at 57° before severe self-contact
-    j["self_contact_steps"] = res.self_contact_steps;
-    if (res.first_self_contact_time >= 0)
-      j["first_self_contact"] = {{"time_s", res.first_self_contact_time}, {"angle_deg", res.first_self_contact_angle_deg}};
-    else
-      j["first_self_contact"] = nullptr;
-    j["newton_iterations"] = res.newton_iterations;
-    j["drag_fallbacks"] = res.drag_fallbacks;  // steps solved with the proximal term at their start
-    j["factorizations"] = res.factorizations;
-    j["seconds"] = res.seconds;
-    j["factorization_seconds"] = res.factorization_seconds;
-    j["assembly_seconds"] = res.assembly_seconds;
-    j["threads"] = model.solver.threads;
-    write_file_atomically((fs::path(out_dir) / "summary.json").string(), j.dump(2) + "\n");
-  };
-  auto record = [&](int step, const char* phase, const cloth::StepReport& rep, double seconds) {
-    const cloth::RigidPose axis_pose = sc.torque_in_body_frame && sc.torque_body >= 0 ? sim.body_pose(sc.torque_body, rep.time)
-                                                                                      : cloth::RigidPose{};
-    const Eigen::Vector3d torque_point = axis_pose.apply(sc.torque_point), torque_axis = axis_pose.rotation * sc.torque_axis;
-    const double torque = sc.torque_body >= 0 ? sim.resisting_torque(sc.torque_body, torque_point, torque_axis) : 0.0;
-    // its part from fabric pinched between two overlapping bodies (ClothSimulator::pinch_torque)
-    const double pinch = sc.torque_body >= 0 ? sim.pinch_torque(sc.torque_body, torque_point, torque_axis) : 0.0;
-    const double ang = angle_deg(rep.time);
-    if (std::strcmp(phase, "motion") == 0) {
-      res.peak_pinch_torque = std::max(res.peak_pinch_torque, pinch);
-      res.max_penetration = std::max(res.max_penetration, rep.max_penetration);
-      if (rep.self_contact_pairs > 0 && res.self_contact_steps++ == 0) {
-        res.first_self_contact_time = rep.time;
-        res.first_self_contact_angle_deg = ang;
-      }
+/// One garment run: the simulator, the result it fills in, the steps.csv text and the frames
+/// written, kept together because every step updates all of them.
+class GarmentRun {
+ public:
+  GarmentRun(const ClothScenario& sc, const std::string& out_dir, bool quiet, std::ostream& err,
+             std::chrono::steady_clock::time_point t_start)
+      : sc_(sc),
+        out_dir_(out_dir),
+        quiet_(quiet),
+        err_(err),
+        t_start_(t_start),
+        write_(!out_dir.empty()),
+        sim_(sc.model),
+        snapshot_taken_(sc.snapshot_angles_deg.size(), 0) {
+    choose_reported_angle();
+  }
+  GarmentRun(const GarmentRun&) = delete;
+  GarmentRun& operator=(const GarmentRun&) = delete;
+
+  /// Settles, then runs the motion; a step that fails ends the run with status "failed".
+  ClothRunResult run() {
+    write_frame(frame_++);  // the initial placement
+    try {
+      cloth::StepReport rep;
+      settle(rep);
+      slide0_ = slide_coordinate(0.0);
+      write_frame(frame_++);  // settled
+      for (int k = 1; k <= sc_.steps; ++k) motion_step(k, rep);
+    } catch (const cloth::StepFailure& e) {
+      res_.converged = false;
+      res_.message = e.what();
+      finish("failed");
+      return res_;
     }
-    const double slide = slide_coordinate(rep.time) - slide0;
-    res.newton_iterations += rep.newton_iterations;
-    res.factorizations += rep.factorizations;
-    res.factorization_seconds += rep.factorization_seconds;
-    res.assembly_seconds += rep.assembly_seconds;
-    fmt::format_to(std::back_inserter(csv),
+    finish("done");
+    return res_;
+  }
+
+ private:
+  /// The angle reported per step: a wearer's joint angle when the file names one (pants on walking
+  /// legs), else the torque body's rotation.
+  void choose_reported_angle() {
+    for (const auto& m : sim_.model().motions)
+      if (m.body == sc_.torque_body) torque_motion_ = &m;
+    joint_angle_.times = sc_.angle_times;
+    for (double a : sc_.angle_samples_deg) joint_angle_.angles.push_back(a * std::numbers::pi / 180.0);
+    if (!joint_angle_.times.empty()) torque_motion_ = &joint_angle_;
+  }
+
+  /// The reported angle at time t in degrees (0 when no motion gives one).
+  double angle_deg(double t) const { return torque_motion_ ? torque_motion_->angle_at(t) * 180.0 / std::numbers::pi : 0.0; }
+
+  /// Mean coordinate of the tracked nodes along the slide body's first axis (0 without a slide body).
+  double slide_coordinate(double t) const {
+    if (sc_.slide_body < 0) return 0.0;
+    const cloth::RigidPose pose = sim_.body_pose(sc_.slide_body, t);
+    double s = 0;
+    for (int i : sc_.slide_nodes) s += pose.apply_inverse(sim_.positions().col(i)).x();
+    return s / static_cast<double>(sc_.slide_nodes.size());
+  }
+
+  /// Writes the garment's and the bodies' frames `index` (when there is an output folder) and lists them for the .pvd files.
+  void write_frame(int index) {
+    namespace fs = std::filesystem;
+    if (!write_) return;
+    const std::string g = fmt::format("frames/garment_{:04d}.vtu", index), b = fmt::format("frames/bodies_{:04d}.vtu", index);
+    write_file_atomically((fs::path(out_dir_) / g).string(), garment_vtu(sim_));
+    write_file_atomically((fs::path(out_dir_) / b).string(), bodies_vtu(sim_, sim_.time()));
+    garment_frames_.emplace_back(sim_.time(), g);
+    body_frames_.emplace_back(sim_.time(), b);
+  }
+
+  /// Settling at t = 0: the file's settle steps, or a single one when it asks for none.
+  void settle(cloth::StepReport& rep) {
+    for (int k = 1; k <= sc_.settle_steps; ++k) {
+      const double s = timed_step(0.0, rep);
+      record(k, "settle", rep, s);
+    }
+    if (sc_.settle_steps == 0) {
+      const double s = timed_step(0.0, rep);
+      record(0, "settle", rep, s);
+    }
+  }
+
+  /// Motion step k of sc.steps: advance, record, update the per-step results, write a frame when one is due.
+  void motion_step(int k, cloth::StepReport& rep) {
+    const double t = sc_.duration * k / sc_.steps;
+    const double s = timed_step(t, rep);
+    const auto [ang, torque] = record(k, "motion", rep, s);
+    res_.steps_done = k;
+    res_.angle_deg.push_back(ang);
+    res_.torque.push_back(torque);
+    res_.slide.push_back(slide_coordinate(t) - slide0_);
+    res_.peak_torque = std::max(res_.peak_torque, torque);
+    res_.final_torque = torque;
+    res_.final_angle_deg = ang;
+    res_.final_slide = res_.slide.back();
+    if (frame_due(k, ang, t)) write_frame(frame_++);
+  }
+
+  /// A frame every frames_every steps and at the last step, and at the step closest to each requested snapshot angle.
+  bool frame_due(int k, double ang, double t) {
+    bool snapshot = k % (sc_.frames_every > 0 ? sc_.frames_every : 1) == 0 || k == sc_.steps;
+    const double dang = sc_.steps > 0 ? std::abs(angle_deg(t) - angle_deg(sc_.duration * (k - 1) / sc_.steps)) : 0.0;
+    for (std::size_t a = 0; a < sc_.snapshot_angles_deg.size(); ++a)
+      if (!snapshot_taken_[a] && std::abs(ang - sc_.snapshot_angles_deg[a]) <= 0.5 * dang + 1e-9) {
+        snapshot_taken_[a] = 1;
+        snapshot = true;
+      }
+    return snapshot;
+  }
+
+  /// Advances the simulator to t; returns the step's wall time in seconds.
+  double timed_step(double t, cloth::StepReport& rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    rep = sim_.step_to(t);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  /// Reports one step (result totals, steps.csv row, progress line); returns its angle and resisting torque.
+  std::pair<double, double> record(int step, const char* phase, const cloth::StepReport& rep, double seconds) {
+    const auto [torque, pinch] = torques_at(rep.time);
+    const double ang = angle_deg(rep.time);
+    if (std::strcmp(phase, "motion") == 0) note_motion_extremes(rep, pinch, ang);
+    const double slide = slide_coordinate(rep.time) - slide0_;
+    add_step_totals(rep);
+    const StepLine line{step, phase, rep, seconds, ang, torque, pinch, slide};
+    append_csv_row(line);
+    if (!quiet_) print_progress(line);
+    return std::make_pair(ang, torque);
+  }
+
+  /// The torque body's resisting torque about the reported axis at time t (the axis moves with the
+  /// body when it is a wearer's joint), and its part from fabric pinched between two overlapping
+  /// bodies (ClothSimulator::pinch_torque); both 0 without a torque body.
+  std::pair<double, double> torques_at(double time) const {
+    const cloth::RigidPose axis_pose = sc_.torque_in_body_frame && sc_.torque_body >= 0 ? sim_.body_pose(sc_.torque_body, time)
+                                                                                        : cloth::RigidPose{};
+    const Eigen::Vector3d torque_point = axis_pose.apply(sc_.torque_point), torque_axis = axis_pose.rotation * sc_.torque_axis;
+    const double torque = sc_.torque_body >= 0 ? sim_.resisting_torque(sc_.torque_body, torque_point, torque_axis) : 0.0;
+    const double pinch = sc_.torque_body >= 0 ? sim_.pinch_torque(sc_.torque_body, torque_point, torque_axis) : 0.0;
+    return {torque, pinch};
+  }
+
+  /// Peaks over the motion steps: pinch torque, penetration, and the first step with self-contact.
+  void note_motion_extremes(const cloth::StepReport& rep, double pinch, double ang) {
+    res_.peak_pinch_torque = std::max(res_.peak_pinch_torque, pinch);
+    res_.max_penetration = std::max(res_.max_penetration, rep.max_penetration);
+    if (rep.self_contact_pairs > 0 && res_.self_contact_steps++ == 0) {
+      res_.first_self_contact_time = rep.time;
+      res_.first_self_contact_angle_deg = ang;
+    }
+  }
+
+  /// Sums over every step (settle and motion): iterations, factorizations, timings, drag fallbacks.
+  void add_step_totals(const cloth::StepReport& rep) {
+    res_.newton_iterations += rep.newton_iterations;
+    res_.factorizations += rep.factorizations;
+    res_.factorization_seconds += rep.factorization_seconds;
+    res_.assembly_seconds += rep.assembly_seconds;
+    res_.drag_fallbacks += rep.drag_fallbacks;
+  }
+
+  /// The step's row of steps.csv (columns of kStepsCsvHeader; no self-contact: min distance −1).
+  void append_csv_row(const StepLine& l) {
+    const cloth::StepReport& rep = l.rep;
+    fmt::format_to(std::back_inserter(csv_),
                    "{},{},{:.6g},{:.6g},{:.9g},{},{},{},{:.3e},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
                    "{:.9g},{:.6g},{},{},{},{:.6g},{:.6g},{:.4f},{:.4f},{},{:.6g},{},{:.9g}\n",
-                   step, phase, rep.time, ang, torque, rep.newton_iterations, rep.lag_iterations, rep.halvings,
+                   l.step, l.phase, rep.time, l.ang, l.torque, rep.newton_iterations, rep.lag_iterations, rep.halvings,
                    rep.residual, rep.membrane_energy, rep.bending_energy, rep.contact_energy, rep.normal_force.x(),
                    rep.normal_force.y(), rep.normal_force.z(), rep.friction_force.x(), rep.friction_force.y(),
                    rep.friction_force.z(), rep.max_penetration * 1e3, rep.contact_nodes, rep.sliding_nodes,
                    rep.self_contact_pairs,
                    std::isfinite(rep.self_contact_min_distance) ? rep.self_contact_min_distance * 1e3 : -1.0,
-                   slide * 1e3, seconds, rep.factorization_seconds, rep.wrinkled_elements, rep.belt_length,
-                   rep.drag_fallbacks, pinch);
-    res.drag_fallbacks += rep.drag_fallbacks;
-    if (!quiet)
-      err << fmt::format(
-          "cloth {}: {} {:>4}/{}  t {:.4f} s  angle {:5.1f}°  torque {:+.5f} N·m  Newton {:2d} (lags {})"
-          "  pen {:.3f} mm  contact {:4d}  slide {:+.1f} mm  self-contact {}  {:.2f} s (factor {:.2f}, assembly {:.2f})\n",
-          sc.name, phase, step, std::strcmp(phase, "settle") == 0 ? sc.settle_steps : sc.steps, rep.time,
-          ang, torque, rep.newton_iterations, rep.lag_iterations, rep.max_penetration * 1e3,
-          rep.contact_nodes, slide * 1e3, rep.self_contact_pairs, seconds, rep.factorization_seconds,
-          rep.assembly_seconds);
-    return std::make_pair(ang, torque);
-  };
-  auto timed_step = [&](double t, cloth::StepReport& rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    rep = sim.step_to(t);
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  int frame = 0;
-  write_frame(frame++);  // the initial placement
-  try {
-    cloth::StepReport rep;
-    for (int k = 1; k <= sc.settle_steps; ++k) {
-      const double s = timed_step(0.0, rep);
-      record(k, "settle", rep, s);
-    }
-    if (sc.settle_steps == 0) {
-      const double s = timed_step(0.0, rep);
-      record(0, "settle", rep, s);
-    }
-    slide0 = slide_coordinate(0.0);
-    write_frame(frame++);  // settled
-    for (int k = 1; k <= sc.steps; ++k) {
-      const double t = sc.duration * k / sc.steps;
-      const double s = timed_step(t, rep);
-      const auto [ang, torque] = record(k, "motion", rep, s);
-      res.steps_done = k;
-      res.angle_deg.push_back(ang);
-      res.torque.push_back(torque);
-      res.slide.push_back(slide_coordinate(t) - slide0);
-      res.peak_torque = std::max(res.peak_torque, torque);
-      res.final_torque = torque;
-      res.final_angle_deg = ang;
-      res.final_slide = res.slide.back();
-      bool snapshot = k % (sc.frames_every > 0 ? sc.frames_every : 1) == 0 || k == sc.steps;
-      const double dang = sc.steps > 0 ? std::abs(angle_deg(t) - angle_deg(sc.duration * (k - 1) / sc.steps)) : 0.0;
-      for (std::size_t a = 0; a < sc.snapshot_angles_deg.size(); ++a)
-        if (!snapshot_taken[a] && std::abs(ang - sc.snapshot_angles_deg[a]) <= 0.5 * dang + 1e-9) {
-          snapshot_taken[a] = 1;
-          snapshot = true;
-        }
-      if (snapshot) write_frame(frame++);
-    }
-  } catch (const cloth::StepFailure& e) {
-    res.converged = false;
-    res.message = e.what();
-    finish("failed");
-    return res;
+                   l.slide * 1e3, l.seconds, rep.factorization_seconds, rep.wrinkled_elements, rep.belt_length,
+                   rep.drag_fallbacks, l.pinch);
   }
-  finish("done");
-  return res;
+
+  /// The step's progress line on err.
+  void print_progress(const StepLine& l) {
+    const cloth::StepReport& rep = l.rep;
+    err_ << fmt::format(
+        "cloth {}: {} {:>4}/{}  t {:.4f} s  angle {:5.1f}°  torque {:+.5f} N·m  Newton {:2d} (lags {})"
+        "  pen {:.3f} mm  contact {:4d}  slide {:+.1f} mm  self-contact {}  {:.2f} s (factor {:.2f}, assembly {:.2f})\n",
+        sc_.name, l.phase, l.step, std::strcmp(l.phase, "settle") == 0 ? sc_.settle_steps : sc_.steps, rep.time,
+        l.ang, l.torque, rep.newton_iterations, rep.lag_iterations, rep.max_penetration * 1e3,
+        rep.contact_nodes, l.slide * 1e3, rep.self_contact_pairs, l.seconds, rep.factorization_seconds,
+        rep.assembly_seconds);
+  }
+
+  /// Ends the run: its wall time, and (with an output folder) steps.csv, the .pvd collections and summary.json.
+  void finish(const std::string& status) {
+    namespace fs = std::filesystem;
+    res_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+    if (!write_) return;
+    write_file_atomically((fs::path(out_dir_) / "steps.csv").string(), csv_);
+    write_file_atomically((fs::path(out_dir_) / "garment.pvd").string(), pvd(garment_frames_));
+    write_file_atomically((fs::path(out_dir_) / "bodies.pvd").string(), pvd(body_frames_));
+    write_file_atomically((fs::path(out_dir_) / "summary.json").string(), summary_json(status).dump(2) + "\n");
+  }
+
+  /// summary.json: the run's status, size, peaks and final values, self-contact, solver counts and timings.
+  nlohmann::ordered_json summary_json(const std::string& status) const {
+    const auto& model = sim_.model();
+    nlohmann::ordered_json j;
+    j["name"] = sc_.name;
+    j["file"] = sc_.file;
+    j["status"] = status;
+    if (!res_.message.empty()) j["message"] = res_.message;
+    j["nodes"] = model.mesh.num_nodes();
+    j["triangles"] = model.mesh.num_triangles();
+    j["steps_done"] = res_.steps_done;
+    j["steps"] = sc_.steps;
+    j["final_angle_deg"] = res_.final_angle_deg;
+    j["peak_resisting_torque_Nm"] = res_.peak_torque;
+    j["final_resisting_torque_Nm"] = res_.final_torque;
+    j["peak_pinch_torque_Nm"] = res_.peak_pinch_torque;  // the part from fabric pinched between two bodies
+    j["final_slide_mm"] = res_.final_slide * 1e3;
+    j["max_penetration_mm"] = res_.max_penetration * 1e3;
+    // detected, not resolved: the paper stops its sleeve at 57° before severe self-contact
+    j["self_contact_steps"] = res_.self_contact_steps;
+    if (res_.first_self_contact_time >= 0)
+      j["first_self_contact"] = {{"time_s", res_.first_self_contact_time}, {"angle_deg", res_.first_self_contact_angle_deg}};
+    else
+      j["first_self_contact"] = nullptr;
+    j["newton_iterations"] = res_.newton_iterations;
+    j["drag_fallbacks"] = res_.drag_fallbacks;  // steps solved with the proximal term at their start
+    j["factorizations"] = res_.factorizations;
+    j["seconds"] = res_.seconds;
+    j["factorization_seconds"] = res_.factorization_seconds;
+    j["assembly_seconds"] = res_.assembly_seconds;
+    j["threads"] = model.solver.threads;
+    return j;
+  }
+
+  const ClothScenario& sc_;
+  const std::string& out_dir_;
+  const bool quiet_;
+  std::ostream& err_;
+  const std::chrono::steady_clock::time_point t_start_;
+  const bool write_;  ///< an output folder is given
+  cloth::ClothSimulator sim_;
+  ClothRunResult res_;
+  const cloth::BodyMotion* torque_motion_ = nullptr;  ///< the motion whose angle each step reports
+  cloth::BodyMotion joint_angle_;                     ///< a wearer's joint angle over time
+  std::string csv_ = kStepsCsvHeader;
+  std::vector<std::pair<double, std::string>> garment_frames_, body_frames_;
+  double slide0_ = 0.0;  ///< slide coordinate after settling, the zero of slide_mm
+  std::vector<char> snapshot_taken_;
+  int frame_ = 0;  ///< index of the next frame
+};
+
+}  // namespace
+
+ClothRunResult simulate_cloth(const ClothScenario& sc, const std::string& out_dir, bool quiet, std::ostream& err) {
+  const OpenMpRegionsSerial serial_cholmod;
+  const auto t_start = std::chrono::steady_clock::now();
+  if (!out_dir.empty()) std::filesystem::create_directories(std::filesystem::path(out_dir) / "frames");
+  GarmentRun run(sc, out_dir, quiet, err, t_start);
+  return run.run();
 }
 
 }  // namespace predyn

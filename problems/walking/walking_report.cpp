@@ -226,19 +226,11 @@ std::optional<std::pair<double, double>> periodicity_mismatch(const WalkingTraje
   return std::pair{dq, dqd};
 }
 
-}  // namespace
+// ---- the gait summary's steps ----
 
-std::vector<const GaitMeasure*> GaitSummary::measures() const {
-  return {&speed, &step_length, &cadence,
-          &stride_time, &stance, &double_support,
-          &knee_flexion_swing, &knee_flexion_loading, &hip_flexion_range,
-          &ankle_range, &vertical_grf_peak, &vertical_force_from_com_peak};
-}
-
-GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions& options) {
-  check_trajectory(w);
+/// The summary's identification: model, mode, body weight, the speed and step length asked for.
+GaitSummary summary_header(const WalkingTrajectory& w, const GaitSummaryOptions& options) {
   const Model& model = *w.model;
-  const int N = static_cast<int>(w.time.size());
   GaitSummary g;
   g.model = model.name;
   g.mode = w.mode;
@@ -246,22 +238,26 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
   g.requested_speed = w.speed;
   g.requested_step_length = w.step_length;
   g.stages = options.stages;
+  return g;
+}
 
-  // Healthy adults walking at ~1.2 m/s: stance, double support, knee peaks and hip range from
-  // Perry & Burnfield (2010), the vertical GRF peak from Winter (2009); each note names its source.
-  const char* issue = "healthy adults at ~1.2 m/s (Perry & Burnfield 2010)";
-  g.speed = measure("speed", "speed", "m/s", 3, 1.2, issue);
+/// Every measure's name, unit and healthy reference. Healthy adults walking at ~1.2 m/s: stance,
+/// double support, knee peaks and hip range from Perry & Burnfield (2010), the vertical GRF peak
+/// from Winter (2009); each note names its source.
+void set_healthy_references(GaitSummary& g) {
+  const char* perry = "healthy adults at ~1.2 m/s (Perry & Burnfield 2010)";
+  g.speed = measure("speed", "speed", "m/s", 3, 1.2, perry);
   g.step_length = measure("step_length", "step length", "m", 3, 0.65,
                           "typical adult step at ~1.2 m/s (1.2 m/s at ~110 steps/min)");
   g.cadence = measure("cadence", "cadence", "steps/min", 1, 110.0,
                       "typical adult cadence at ~1.2 m/s (Perry & Burnfield 2010: ~113 steps/min at free speed)");
   g.stride_time = measure("stride_time", "gait cycle (stride) time", "s", 3, 120.0 / 110.0, "2 steps at ~110 steps/min");
-  g.stance = measure("stance", "stance", "% cycle", 1, 60.0, issue);
-  g.double_support = measure("double_support", "double support, each of the two", "% cycle", 1, 10.0, issue);
-  g.knee_flexion_swing = measure("knee_flexion_swing", "peak knee flexion in swing", "deg", 1, 60.0, issue);
+  g.stance = measure("stance", "stance", "% cycle", 1, 60.0, perry);
+  g.double_support = measure("double_support", "double support, each of the two", "% cycle", 1, 10.0, perry);
+  g.knee_flexion_swing = measure("knee_flexion_swing", "peak knee flexion in swing", "deg", 1, 60.0, perry);
   g.knee_flexion_loading =
-      measure("knee_flexion_loading", "peak knee flexion in loading response", "deg", 1, 17.5, issue, 15.0, 20.0);
-  g.hip_flexion_range = measure("hip_flexion_range", "hip flexion range", "deg", 1, 40.0, issue);
+      measure("knee_flexion_loading", "peak knee flexion in loading response", "deg", 1, 17.5, perry, 15.0, 20.0);
+  g.hip_flexion_range = measure("hip_flexion_range", "hip flexion range", "deg", 1, 40.0, perry);
   g.ankle_range = measure("ankle_range", "ankle dorsi/plantarflexion range", "deg", 1, 30.0,
                           "typical sagittal ankle excursion, ~10 deg dorsiflexion to ~20 deg plantarflexion "
                           "(Perry & Burnfield 2010)");
@@ -270,8 +266,13 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
   g.vertical_force_from_com_peak =
       measure("vertical_force_from_com_peak", "peak total vertical force from CoM acceleration", "BW", 3, 1.1,
               "the per-foot GRF peak: healthy peaks fall in single support, where the total is one foot's");
+}
 
-  // ---- which samples, periodic or not ----
+/// Whether the trajectory is analysed as one repeating stride (the options, or Auto: one stage
+/// whose end repeats its start; a loose repeat gets a note). Throws when a stride cannot be.
+bool analyse_as_periodic(const WalkingTrajectory& w, const GaitSummaryOptions& options,
+                         std::vector<std::string>& notes) {
+  const int N = static_cast<int>(w.time.size());
   bool periodic = options.periodic == GaitSummaryOptions::Periodic::Yes;
   if (options.periodic == GaitSummaryOptions::Periodic::Auto && options.stages.empty()) {
     // A stage from standing or to standing differs in q̇ by the walking speed; a stride solved to
@@ -279,14 +280,35 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
     if (const auto m = periodicity_mismatch(w); m && m->first <= 1e-2 && m->second <= 1e-1) {
       periodic = true;
       if (m->first > 1e-5 || m->second > 1e-3)
-        g.notes.push_back(fmt::format(
+        notes.push_back(fmt::format(
             "analysed as a periodic stride although its end differs from its start by up to "
             "{:.2g} in q and {:.2g} in qd (rad, m, per s)",
             m->first, m->second));
     }
   }
   if (periodic && (N < 3 || !(w.time.back() > w.time.front()))) bad("a periodic stride needs at least 3 samples spanning time");
-  g.periodic = periodic;
+  return periodic;
+}
+
+/// The time span analysed, and which events and samples belong to it.
+struct AnalysisSpan {
+  bool periodic = false;
+  double t0 = 0.0, period = 0.0;  ///< the trajectory's start and duration
+  double lo = 0.0, hi = 0.0;      ///< the span of the selected stages (all: the trajectory's)
+
+  /// periodic: every event once, by its start in [t0, t0 + period); otherwise inside [lo, hi]
+  bool starts_in(double a) const {
+    return periodic ? a >= t0 - kTimeEps && a < t0 + period - kTimeEps : a >= lo - kTimeEps && a <= hi + kTimeEps;
+  }
+  bool spans_in(double a, double b) const { return periodic ? starts_in(a) : starts_in(a) && b <= hi + kTimeEps; }
+  bool sample_in(const WalkingTrajectory& w, int i) const {
+    return periodic || (w.time[i] >= lo - kTimeEps && w.time[i] <= hi + kTimeEps);
+  }
+};
+
+/// The span of the selected stages' samples (all samples when none are selected).
+AnalysisSpan analysis_span(const WalkingTrajectory& w, const GaitSummaryOptions& options, bool periodic) {
+  const int N = static_cast<int>(w.time.size());
   const double t0 = w.time.front(), period = w.time.back() - w.time.front();
   double lo = t0, hi = w.time.back();
   if (!options.stages.empty()) {
@@ -299,22 +321,22 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
       }
     if (!any) bad(fmt::format("none of the stages [{}] is in the trajectory", fmt::join(options.stages, ", ")));
   }
-  g.t_begin = lo;
-  g.t_end = hi;
-  // periodic: every event once, by its start in [t0, t0 + period); otherwise inside [lo, hi]
-  auto starts_in = [&](double a) {
-    return periodic ? a >= t0 - kTimeEps && a < t0 + period - kTimeEps : a >= lo - kTimeEps && a <= hi + kTimeEps;
-  };
-  auto spans_in = [&](double a, double b) { return periodic ? starts_in(a) : starts_in(a) && b <= hi + kTimeEps; };
-  auto sample_in = [&](int i) { return periodic || (w.time[i] >= lo - kTimeEps && w.time[i] <= hi + kTimeEps); };
+  return {periodic, t0, period, lo, hi};
+}
 
+/// The timeline of the analysed samples (see Timeline) and each foot's stance there: a foot is in
+/// stance when any of its contact points is in contact. Notes a trajectory without one foot.
+Timeline stance_timeline(const WalkingTrajectory& w, const AnalysisSpan& span, std::vector<std::string>& notes) {
+  const Model& model = *w.model;
+  const int N = static_cast<int>(w.time.size());
+  const double period = span.period;
   Timeline tl;
   auto add = [&](int i, int shift) {
     tl.src.push_back(i);
     tl.shift.push_back(shift);
     tl.t.push_back(w.time[i] + shift * period);
   };
-  if (periodic) {
+  if (span.periodic) {
     for (int i = 0; i + 1 < N; ++i) add(i, -1);
     for (int i = 0; i < N; ++i) add(i, 0);
     for (int i = 1; i < N; ++i) add(i, 1);
@@ -334,12 +356,38 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
           tl.stance[s][e] = 1;
   }
   if (!has_foot[kRight] || !has_foot[kLeft])
-    g.notes.push_back("the trajectory has no contact points of one foot (names right_* / left_*): no gait events");
+    notes.push_back("the trajectory has no contact points of one foot (names right_* / left_*): no gait events");
+  return tl;
+}
 
-  // ---- per-sample quantities ----
-  const int tx = model.joint_index("pelvis_tx");
-  const double dx = periodic ? (tx >= 0 ? w.q(N - 1, tx) - w.q(0, tx) : w.com(N - 1, 0) - w.com(0, 0)) : 0.0;
-  auto xshift = [&](int e) { return tl.shift[e] * dx; };
+/// What the measures read besides q: the trajectory, its timeline and stances, each heel's world x
+/// per sample, the vertical forces (N) and the stride's forward advance.
+struct GaitAnalysis {
+  const WalkingTrajectory& w;
+  const Model& model;
+  AnalysisSpan span;
+  Timeline tl;
+  std::vector<Stance> runs{};  ///< the stances on the timeline, by their first entry
+  double dx = 0.0;             ///< periodic: the forward advance per stride (pelvis_tx, else the CoM)
+  std::array<VecX, 2> heel_x{};
+  VecX fz_com{};             ///< m (c̈_z − g_z) per sample
+  std::array<VecX, 2> fz{};  ///< Σ F_z of each foot per sample
+  bool has_forces = false;
+  double bw = 0.0;  ///< body weight, N
+
+  /// The forward offset of timeline entry e: its period's advance.
+  double xshift(int e) const { return tl.shift[e] * dx; }
+  /// Joint angle j at timeline entry e, in degrees.
+  double deg(int j, int e) const { return w.q(tl.src[e], j) * kDeg; }
+  /// The index of the side's joint `name` (e.g. "knee_flexion"), −1 when missing.
+  int joint(int s, const char* name) const { return model.joint_index(fmt::format("{}_{}", kSide[s], name)); }
+};
+
+/// The world x of each foot's heel per sample (any point of the foot stands in for the heel; NaN
+/// without one).
+std::array<VecX, 2> heel_positions(const WalkingTrajectory& w) {
+  const Model& model = *w.model;
+  const int N = static_cast<int>(w.time.size());
   std::array<std::vector<Tracked>, 2> heel;
   for (int s = 0; s < 2; ++s) {
     int p = model.point_index(fmt::format("{}_heel", kSide[s]));
@@ -353,112 +401,158 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
   }
   std::array<VecX, 2> heel_x;
   for (int s = 0; s < 2; ++s) heel_x[s] = heel[s].empty() ? VecX::Constant(N, kNaN) : VecX(track(w, heel[s], nullptr).col(0));
-  VecX fz_com;
-  track(w, {}, &fz_com);
-  const std::array<VecX, 2> fz = foot_vertical_forces(w);
-  const bool has_forces = w.force.size() > 0 && w.force.cwiseAbs().maxCoeff() > 0.0;
-  const double bw = g.body_weight;
+  return heel_x;
+}
 
-  auto joint = [&](int s, const char* name) { return model.joint_index(fmt::format("{}_{}", kSide[s], name)); };
-  auto deg = [&](int j, int e) { return w.q(tl.src[e], j) * kDeg; };
+/// The per-sample quantities of the analysis on the span's timeline.
+void add_sample_quantities(GaitAnalysis& a) {
+  const WalkingTrajectory& w = a.w;
+  const int N = static_cast<int>(w.time.size());
+  const int tx = a.model.joint_index("pelvis_tx");
+  a.dx = a.span.periodic ? (tx >= 0 ? w.q(N - 1, tx) - w.q(0, tx) : w.com(N - 1, 0) - w.com(0, 0)) : 0.0;
+  a.heel_x = heel_positions(w);
+  track(w, {}, &a.fz_com);
+  a.fz = foot_vertical_forces(w);
+  a.has_forces = w.force.size() > 0 && w.force.cwiseAbs().maxCoeff() > 0.0;
+}
 
-  // ---- gait cycles: heel strike to heel strike of one foot ----
-  const std::vector<Stance> runs = stances(tl);
+/// The measures of every complete gait cycle, per side, and the cycles that give the speed.
+struct CycleSamples {
   std::array<std::vector<double>, 2> cycle_time, stance_pct, ds_pct, knee_swing, knee_load, hip_rng, ankle_rng;
   std::array<std::vector<double>, 2> grf_first, grf_valley, grf_second;
+  /// timeline entries of each side's first and last heel strike of complete cycles (−1: none)
   std::array<int, 2> speed_a = {-1, -1}, speed_b = {-1, -1};
-  auto other_run_containing = [&](int side, int e) -> const Stance* {
-    for (const Stance& r : runs)
-      if (r.side == side && r.first <= e && e <= r.last) return &r;
-    return nullptr;
-  };
-  for (int s = 0; s < 2; ++s) {
-    std::vector<const Stance*> struck;
-    for (const Stance& r : runs)
-      if (r.side == s && !r.open_start) struck.push_back(&r);
-    const int o = 1 - s;
-    const int knee = joint(s, "knee_flexion"), hip = joint(s, "hip_flexion"), ankle = joint(s, "ankle_dorsiflexion");
-    for (std::size_t k = 0; k + 1 < struck.size(); ++k) {
-      const int a = struck[k]->first, to = struck[k]->last, b = struck[k + 1]->first;
-      const double T = tl.t[b] - tl.t[a];
-      if (!(T > kTimeEps) || !spans_in(tl.t[a], tl.t[b])) continue;
-      if (speed_a[s] < 0) speed_a[s] = a;
-      speed_b[s] = b;
-      cycle_time[s].push_back(T);
-      stance_pct[s].push_back(100.0 * (tl.t[to] - tl.t[a]) / T);
-      // initial double support: from this heel strike to the other foot's toe-off; terminal: from
-      // the other foot's heel strike to this foot's toe-off
-      double ds = 0.0;
-      const Stance* initial = other_run_containing(o, a);
-      if (initial) ds += tl.t[std::min(initial->last, to)] - tl.t[a];
-      const Stance* terminal = other_run_containing(o, to);
-      if (terminal && terminal->first > a) ds += tl.t[to] - tl.t[terminal->first];
-      ds_pct[s].push_back(100.0 * 0.5 * ds / T);
-      if (knee >= 0) {
-        double swing = -std::numeric_limits<double>::infinity();
-        for (int e = to + 1; e < b; ++e) swing = std::max(swing, deg(knee, e));
-        if (to + 1 < b) knee_swing[s].push_back(swing);
-        double load = -std::numeric_limits<double>::infinity();
-        for (int e = a; e <= b && tl.t[e] <= tl.t[a] + options.loading_window * T + kTimeEps; ++e)
-          load = std::max(load, deg(knee, e));
-        knee_load[s].push_back(load);
-      }
-      auto range = [&](int j) {
-        double mn = std::numeric_limits<double>::infinity(), mx = -mn;
-        for (int e = a; e <= b; ++e) {
-          mn = std::min(mn, deg(j, e));
-          mx = std::max(mx, deg(j, e));
-        }
-        return mx - mn;
-      };
-      if (hip >= 0) hip_rng[s].push_back(range(hip));
-      if (ankle >= 0) ankle_rng[s].push_back(range(ankle));
-      if (has_forces && to > a) {
-        // two humps: the maxima of each half of the stance and the minimum between them
-        const double mid = 0.5 * (tl.t[a] + tl.t[to]);
-        int i1 = -1, i2 = -1;
-        for (int e = a; e <= to; ++e) {
-          int& best = tl.t[e] <= mid ? i1 : i2;
-          if (best < 0 || fz[s][tl.src[e]] > fz[s][tl.src[best]]) best = e;
-        }
-        if (i2 < 0) i2 = to;
-        double valley = std::numeric_limits<double>::infinity();
-        for (int e = i1; e <= i2; ++e) valley = std::min(valley, fz[s][tl.src[e]]);
-        grf_first[s].push_back(fz[s][tl.src[i1]] / bw);
-        grf_second[s].push_back(fz[s][tl.src[i2]] / bw);
-        grf_valley[s].push_back(valley / bw);
-      }
-    }
+};
+
+/// One gait cycle of foot s on the timeline: heel strike a, toe-off `to`, next heel strike b.
+struct Cycle {
+  int s, a, to, b;
+  double T;  ///< s
+};
+
+/// The stance of `side` that contains timeline entry e, if any.
+const Stance* run_containing(const std::vector<Stance>& runs, int side, int e) {
+  for (const Stance& r : runs)
+    if (r.side == side && r.first <= e && e <= r.last) return &r;
+  return nullptr;
+}
+
+/// The cycle's double support, s: initial, from this heel strike to the other foot's toe-off;
+/// terminal, from the other foot's heel strike to this foot's toe-off.
+double double_support_time(const GaitAnalysis& g, const Cycle& c) {
+  const int o = 1 - c.s, a = c.a, to = c.to;
+  double ds = 0.0;
+  const Stance* initial = run_containing(g.runs, o, a);
+  if (initial) ds += g.tl.t[std::min(initial->last, to)] - g.tl.t[a];
+  const Stance* terminal = run_containing(g.runs, o, to);
+  if (terminal && terminal->first > a) ds += g.tl.t[to] - g.tl.t[terminal->first];
+  return ds;
+}
+
+/// The cycle's knee peaks, deg: in swing (after toe-off) and in the loading response (the first
+/// loading_window of the cycle).
+void knee_peaks(const GaitAnalysis& g, const Cycle& c, int knee, double loading_window, CycleSamples& out) {
+  const int a = c.a, to = c.to, b = c.b, s = c.s;
+  double swing = -std::numeric_limits<double>::infinity();
+  for (int e = to + 1; e < b; ++e) swing = std::max(swing, g.deg(knee, e));
+  if (to + 1 < b) out.knee_swing[s].push_back(swing);
+  double load = -std::numeric_limits<double>::infinity();
+  for (int e = a; e <= b && g.tl.t[e] <= g.tl.t[a] + loading_window * c.T + kTimeEps; ++e)
+    load = std::max(load, g.deg(knee, e));
+  out.knee_load[s].push_back(load);
+}
+
+/// The range of joint j over the cycle, deg.
+double range_over_cycle(const GaitAnalysis& g, const Cycle& c, int j) {
+  double mn = std::numeric_limits<double>::infinity(), mx = -mn;
+  for (int e = c.a; e <= c.b; ++e) {
+    mn = std::min(mn, g.deg(j, e));
+    mx = std::max(mx, g.deg(j, e));
   }
-  g.cycles_right = static_cast<int>(cycle_time[kRight].size());
-  g.cycles_left = static_cast<int>(cycle_time[kLeft].size());
-  set_sides(g.stride_time, cycle_time[kRight], cycle_time[kLeft]);
-  set_sides(g.stance, stance_pct[kRight], stance_pct[kLeft]);
-  set_sides(g.double_support, ds_pct[kRight], ds_pct[kLeft]);
-  set_sides(g.knee_flexion_swing, knee_swing[kRight], knee_swing[kLeft]);
-  set_sides(g.knee_flexion_loading, knee_load[kRight], knee_load[kLeft]);
-  set_sides(g.hip_flexion_range, hip_rng[kRight], hip_rng[kLeft]);
-  set_sides(g.ankle_range, ankle_rng[kRight], ankle_rng[kLeft]);
+  return mx - mn;
+}
+
+/// The two humps of the stance's vertical GRF, BW: the maxima of each half of the stance and the
+/// minimum between them.
+void grf_humps(const GaitAnalysis& g, const Cycle& c, CycleSamples& out) {
+  const int a = c.a, to = c.to, s = c.s;
+  const std::vector<double>& t = g.tl.t;
+  const std::vector<int>& src = g.tl.src;
+  const double mid = 0.5 * (t[a] + t[to]);
+  int i1 = -1, i2 = -1;
+  for (int e = a; e <= to; ++e) {
+    int& best = t[e] <= mid ? i1 : i2;
+    if (best < 0 || g.fz[s][src[e]] > g.fz[s][src[best]]) best = e;
+  }
+  if (i2 < 0) i2 = to;
+  double valley = std::numeric_limits<double>::infinity();
+  for (int e = i1; e <= i2; ++e) valley = std::min(valley, g.fz[s][src[e]]);
+  out.grf_first[s].push_back(g.fz[s][src[i1]] / g.bw);
+  out.grf_second[s].push_back(g.fz[s][src[i2]] / g.bw);
+  out.grf_valley[s].push_back(valley / g.bw);
+}
+
+/// Gait cycles of foot s: heel strike to heel strike, each inside the span.
+void measure_cycles_of_side(const GaitAnalysis& g, int s, double loading_window, CycleSamples& out) {
+  const std::vector<double>& t = g.tl.t;
+  std::vector<const Stance*> struck;
+  for (const Stance& r : g.runs)
+    if (r.side == s && !r.open_start) struck.push_back(&r);
+  const int knee = g.joint(s, "knee_flexion"), hip = g.joint(s, "hip_flexion"), ankle = g.joint(s, "ankle_dorsiflexion");
+  for (std::size_t k = 0; k + 1 < struck.size(); ++k) {
+    const int a = struck[k]->first, to = struck[k]->last, b = struck[k + 1]->first;
+    const double T = t[b] - t[a];
+    if (!(T > kTimeEps) || !g.span.spans_in(t[a], t[b])) continue;
+    const Cycle c{s, a, to, b, T};
+    if (out.speed_a[s] < 0) out.speed_a[s] = a;
+    out.speed_b[s] = b;
+    out.cycle_time[s].push_back(T);
+    out.stance_pct[s].push_back(100.0 * (t[to] - t[a]) / T);
+    const double ds = double_support_time(g, c);
+    out.ds_pct[s].push_back(100.0 * 0.5 * ds / T);
+    if (knee >= 0) knee_peaks(g, c, knee, loading_window, out);
+    if (hip >= 0) out.hip_rng[s].push_back(range_over_cycle(g, c, hip));
+    if (ankle >= 0) out.ankle_rng[s].push_back(range_over_cycle(g, c, ankle));
+    if (g.has_forces && to > a) grf_humps(g, c, out);
+  }
+}
+
+/// The cycle measures' means per side into the summary; notes what the cycles cannot give.
+void set_cycle_measures(const GaitAnalysis& a, const CycleSamples& c, GaitSummary& g) {
+  g.cycles_right = static_cast<int>(c.cycle_time[kRight].size());
+  g.cycles_left = static_cast<int>(c.cycle_time[kLeft].size());
+  set_sides(g.stride_time, c.cycle_time[kRight], c.cycle_time[kLeft]);
+  set_sides(g.stance, c.stance_pct[kRight], c.stance_pct[kLeft]);
+  set_sides(g.double_support, c.ds_pct[kRight], c.ds_pct[kLeft]);
+  set_sides(g.knee_flexion_swing, c.knee_swing[kRight], c.knee_swing[kLeft]);
+  set_sides(g.knee_flexion_loading, c.knee_load[kRight], c.knee_load[kLeft]);
+  set_sides(g.hip_flexion_range, c.hip_rng[kRight], c.hip_rng[kLeft]);
+  set_sides(g.ankle_range, c.ankle_rng[kRight], c.ankle_rng[kLeft]);
   if (g.cycles_right + g.cycles_left == 0)
     g.notes.push_back(
         "no complete gait cycle (heel strike to heel strike of one foot) in the analysed span: stance, double "
         "support, knee peaks and ranges are not measured");
   for (int s = 0; s < 2; ++s)
-    if (joint(s, "knee_flexion") < 0 || joint(s, "hip_flexion") < 0 || joint(s, "ankle_dorsiflexion") < 0)
+    if (a.joint(s, "knee_flexion") < 0 || a.joint(s, "hip_flexion") < 0 || a.joint(s, "ankle_dorsiflexion") < 0)
       g.notes.push_back(fmt::format("the model lacks a {0}_hip_flexion, {0}_knee_flexion or {0}_ankle_dorsiflexion joint",
                                     kSide[s]));
+}
 
-  // ---- steps: heel strike of one foot after the other foot's footprint ----
+/// Steps (a heel strike of one foot after the other foot's footprint): step length per side, and
+/// the cadence from the step times (else from the stride time).
+void measure_steps(const GaitAnalysis& a, GaitSummary& g) {
+  const Timeline& tl = a.tl;
+  const std::array<VecX, 2>& heel_x = a.heel_x;
   std::array<std::vector<double>, 2> step_len;
   std::vector<double> step_time;
-  for (const Stance& r : runs) {
-    if (r.open_start || !starts_in(tl.t[r.first])) continue;
+  for (const Stance& r : a.runs) {
+    if (r.open_start || !a.span.starts_in(tl.t[r.first])) continue;
     const Stance* prev = nullptr;  // the other foot's latest stance before this heel strike
-    for (const Stance& q : runs)
+    for (const Stance& q : a.runs)
       if (q.side != r.side && q.first < r.first && (!prev || q.first > prev->first)) prev = &q;
-    if (!prev || (!periodic && tl.t[prev->first] < lo - kTimeEps)) continue;
-    step_len[r.side].push_back(heel_x[r.side][tl.src[r.first]] + xshift(r.first) -
-                               (heel_x[prev->side][tl.src[prev->first]] + xshift(prev->first)));
+    if (!prev || (!a.span.periodic && tl.t[prev->first] < a.span.lo - kTimeEps)) continue;
+    step_len[r.side].push_back(heel_x[r.side][tl.src[r.first]] + a.xshift(r.first) -
+                               (heel_x[prev->side][tl.src[prev->first]] + a.xshift(prev->first)));
     if (!prev->open_start) step_time.push_back(tl.t[r.first] - tl.t[prev->first]);
   }
   g.steps = static_cast<int>(step_len[kRight].size() + step_len[kLeft].size());
@@ -467,16 +561,22 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
     g.cadence.value = 60.0 / mean(step_time);
   else if (!std::isnan(g.stride_time.value))
     g.cadence.value = 120.0 / g.stride_time.value;
+}
 
-  // ---- speed: CoM advance over whole gait cycles of the foot with more of them ----
-  const int sp = cycle_time[kLeft].size() > cycle_time[kRight].size() ? kLeft : kRight;
-  auto com_x = [&](int e) { return w.com(tl.src[e], 0) + xshift(e); };
-  if (speed_a[sp] >= 0) {
-    g.speed.value = (com_x(speed_b[sp]) - com_x(speed_a[sp])) / (tl.t[speed_b[sp]] - tl.t[speed_a[sp]]);
+/// Speed: the CoM's advance over whole gait cycles of the foot with more of them, else over the
+/// whole analysed span (with a note).
+void measure_speed(const GaitAnalysis& a, const CycleSamples& c, GaitSummary& g) {
+  const WalkingTrajectory& w = a.w;
+  const Timeline& tl = a.tl;
+  const int N = static_cast<int>(w.time.size());
+  const int sp = c.cycle_time[kLeft].size() > c.cycle_time[kRight].size() ? kLeft : kRight;
+  auto com_x = [&](int e) { return w.com(tl.src[e], 0) + a.xshift(e); };
+  if (c.speed_a[sp] >= 0) {
+    g.speed.value = (com_x(c.speed_b[sp]) - com_x(c.speed_a[sp])) / (tl.t[c.speed_b[sp]] - tl.t[c.speed_a[sp]]);
   } else {
     int first = -1, last = -1;
     for (int i = 0; i < N; ++i)
-      if (sample_in(i)) {
+      if (a.span.sample_in(w, i)) {
         if (first < 0) first = i;
         last = i;
       }
@@ -485,14 +585,20 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
       g.notes.push_back("speed: CoM advance over the whole analysed span (no complete gait cycle)");
     }
   }
+}
 
-  // ---- peaks over the analysed samples ----
+/// Peak |τ| of each actuated joint over the analysed samples, and the largest generalized force on
+/// the virtual joints.
+void measure_torque_peaks(const GaitAnalysis& a, GaitSummary& g) {
+  const WalkingTrajectory& w = a.w;
+  const Model& model = a.model;
+  const int N = static_cast<int>(w.time.size());
   for (int j = 0; j < model.nq; ++j) {
     const Joint& jt = model.joints[j];
     double best = -1.0;
     int at = -1;
     for (int i = 0; i < N; ++i)
-      if (sample_in(i) && std::abs(w.tau(i, j)) > best) {
+      if (a.span.sample_in(w, i) && std::abs(w.tau(i, j)) > best) {
         best = std::abs(w.tau(i, j));
         at = i;
       }
@@ -506,12 +612,22 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
       g.virtual_residual_moment = std::max(g.virtual_residual_moment, best);
     }
   }
+}
+
+/// The vertical forces in body weights: peaks over the analysed samples (total from the CoM, and
+/// each foot's GRF), each foot's GRF shape over its cycles; notes a trajectory without forces.
+void measure_vertical_forces(const GaitAnalysis& a, const CycleSamples& c, GaitSummary& g) {
+  const WalkingTrajectory& w = a.w;
+  const int N = static_cast<int>(w.time.size());
+  const VecX& fz_com = a.fz_com;
+  const std::array<VecX, 2>& fz = a.fz;
+  const double bw = a.bw;
   for (int i = 0; i < N; ++i)
-    if (sample_in(i)) {
+    if (a.span.sample_in(w, i)) {
       g.vertical_force_from_com_peak.value =
           std::isnan(g.vertical_force_from_com_peak.value) ? fz_com[i] / bw
                                                            : std::max(g.vertical_force_from_com_peak.value, fz_com[i] / bw);
-      if (has_forces) {
+      if (a.has_forces) {
         for (int s = 0; s < 2; ++s) {
           VerticalForceShape& shape = s == kRight ? g.grf_right : g.grf_left;
           shape.peak = std::isnan(shape.peak) ? fz[s][i] / bw : std::max(shape.peak, fz[s][i] / bw);
@@ -520,12 +636,12 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
     }
   for (int s = 0; s < 2; ++s) {
     VerticalForceShape& shape = s == kRight ? g.grf_right : g.grf_left;
-    shape.first_peak = mean(grf_first[s]);
-    shape.valley = mean(grf_valley[s]);
-    shape.second_peak = mean(grf_second[s]);
-    shape.stances = static_cast<int>(grf_first[s].size());
+    shape.first_peak = mean(c.grf_first[s]);
+    shape.valley = mean(c.grf_valley[s]);
+    shape.second_peak = mean(c.grf_second[s]);
+    shape.stances = static_cast<int>(c.grf_first[s].size());
   }
-  if (has_forces) {
+  if (a.has_forces) {
     g.vertical_grf_peak.right = g.grf_right.peak;
     g.vertical_grf_peak.left = g.grf_left.peak;
     g.vertical_grf_peak.value = std::max(g.grf_right.peak, g.grf_left.peak);
@@ -534,6 +650,39 @@ GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions&
         "no ground reaction forces in the trajectory (seed mode): per-foot GRF not measured; the total vertical "
         "ground force from the CoM acceleration stands in for it");
   }
+}
+
+}  // namespace
+
+std::vector<const GaitMeasure*> GaitSummary::measures() const {
+  return {&speed, &step_length, &cadence,
+          &stride_time, &stance, &double_support,
+          &knee_flexion_swing, &knee_flexion_loading, &hip_flexion_range,
+          &ankle_range, &vertical_grf_peak, &vertical_force_from_com_peak};
+}
+
+GaitSummary summarize_gait(const WalkingTrajectory& w, const GaitSummaryOptions& options) {
+  check_trajectory(w);
+  GaitSummary g = summary_header(w, options);
+  set_healthy_references(g);
+  const bool periodic = analyse_as_periodic(w, options, g.notes);
+  g.periodic = periodic;
+  const AnalysisSpan span = analysis_span(w, options, periodic);
+  g.t_begin = span.lo;
+  g.t_end = span.hi;
+
+  GaitAnalysis a{w, *w.model, span, stance_timeline(w, span, g.notes)};
+  add_sample_quantities(a);
+  a.bw = g.body_weight;
+  a.runs = stances(a.tl);
+
+  CycleSamples cycles;
+  for (int s = 0; s < 2; ++s) measure_cycles_of_side(a, s, options.loading_window, cycles);
+  set_cycle_measures(a, cycles, g);
+  measure_steps(a, g);
+  measure_speed(a, cycles, g);
+  measure_torque_peaks(a, g);
+  measure_vertical_forces(a, cycles, g);
   return g;
 }
 
