@@ -25,9 +25,9 @@ predyn_test(test_model_io SOURCES dynamics/test_model_io.cpp LIBS predyn::dynami
 predyn_test(test_model_reduction SOURCES dynamics/test_model_reduction.cpp LIBS predyn::problems)
 predyn_test(test_contact_force_distribution SOURCES dynamics/test_contact_force_distribution.cpp LIBS predyn::dynamics)
 predyn_test(test_passive_torque SOURCES dynamics/test_passive_torque.cpp LIBS predyn::problems)
-predyn_test(test_hand SOURCES dynamics/test_hand.cpp LIBS predyn::cli)
-predyn_test(test_muscles SOURCES dynamics/test_muscles.cpp LIBS predyn::cli)
-predyn_test(test_cloth SOURCES dynamics/test_cloth.cpp LIBS predyn::cli)
+predyn_test(test_hand SOURCES dynamics/test_hand.cpp LIBS predyn::hand predyn::ocp)
+predyn_test(test_muscles SOURCES dynamics/test_muscles.cpp LIBS predyn::muscles predyn::ocp)
+predyn_test(test_cloth SOURCES dynamics/test_cloth.cpp LIBS predyn::cloth predyn::ocp)
 # ocp/
 predyn_test(test_ocp SOURCES ocp/test_ocp.cpp LIBS predyn::ocp)
 # solvers/
@@ -35,12 +35,20 @@ predyn_test(test_solvers SOURCES solvers/test_solvers.cpp LIBS predyn::solvers)
 predyn_test(test_forward_simulation SOURCES solvers/test_forward_simulation.cpp LIBS predyn::problems)
 # problems/
 predyn_test(test_terms SOURCES problems/test_terms.cpp LIBS predyn::tasks)
-predyn_test(test_problem_files SOURCES problems/test_problem_files.cpp LIBS predyn::cli)
-predyn_test(test_motion_csv SOURCES problems/test_motion_csv.cpp LIBS predyn::cli)
+predyn_test(test_problem_files SOURCES problems/test_problem_files.cpp LIBS predyn::problems)
+predyn_test(test_motion_csv SOURCES problems/test_motion_csv.cpp LIBS predyn::problems)
 predyn_test(test_forked_job SOURCES problems/test_forked_job.cpp LIBS predyn::problems)
 predyn_test(test_walking SOURCES problems/test_walking.cpp LIBS predyn::task_walking)
 predyn_test(test_walking_report SOURCES problems/test_walking_report.cpp LIBS predyn::task_walking)
+predyn_test(test_hand_grasp SOURCES problems/test_hand_grasp.cpp LIBS predyn::tasks)
+predyn_test(test_cloth_file SOURCES problems/test_cloth_file.cpp LIBS predyn::task_cloth)
 predyn_test(test_cloth_pants SOURCES problems/test_cloth_pants.cpp LIBS predyn::task_cloth)
+# cli/
+predyn_test(test_solve_command SOURCES cli/test_solve_command.cpp LIBS predyn::cli)
+predyn_test(test_inverse_dynamics_command SOURCES cli/test_inverse_dynamics_command.cpp LIBS predyn::cli)
+predyn_test(test_hand_command SOURCES cli/test_hand_command.cpp LIBS predyn::cli)
+predyn_test(test_muscles_command SOURCES cli/test_muscles_command.cpp LIBS predyn::cli)
+predyn_test(test_cloth_command SOURCES cli/test_cloth_command.cpp LIBS predyn::cli)
 # every layer: evaluation never allocates
 predyn_test(test_no_allocation SOURCES test_no_allocation.cpp
             LIBS predyn::tasks predyn::task_walking predyn::muscles predyn::cloth)
@@ -50,3 +58,7 @@ add_test(NAME test_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/consumer_test)
 set_tests_properties(test_consumer PROPERTIES TIMEOUT 900)
+
+# the layers of docs/architecture.md: every #include stays within what its layer may include
+add_test(NAME test_architecture_layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
+                                               ${PROJECT_SOURCE_DIR})

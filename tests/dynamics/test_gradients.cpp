@@ -24,7 +24,7 @@ TEST_P(EveryModelGradients, AllQuantitiesMatchFiniteDifferencesOn100States) {
 #endif
   const auto summary = check_model_gradients(model, states, 2024);
   EXPECT_TRUE(summary.passed()) << format_reports(summary.worst);
-  // every registered quantity was checked: tau, 2 per point, 2 per leaf frame, CoM, ZMP, ZMP moments, momentum
+  // every registered quantity is checked: tau, 2 per point, 2 per leaf frame, CoM, ZMP, ZMP moments, momentum
   size_t leaves = 0;
   for (const auto& c : model.children) leaves += c.empty() ? 1 : 0;
   const size_t blocks = 3 + model.points.size() * 6 + leaves * 2 + 3 + 3 + 2 + 3;

@@ -4,14 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include "dynamics/input_error.hpp"
 #include "dynamics/lagrangian.hpp"
@@ -20,14 +16,13 @@
 #include "dynamics/muscles/muscle_io.hpp"
 #include "dynamics/muscles/wrapping.hpp"
 #include "ocp/derivative_checker.hpp"
-#include "problems/cli/muscles_command.hpp"
+#include "support/muscles_134.hpp"
 
 using namespace predyn;
 using namespace predyn::muscles;
+using namespace predyn::test_muscles;
 
 namespace {
-
-const std::string kModels = PREDYN_MODELS_DIR;
 
 /// Independent oracle: minimises a smooth function of two periodic or bounded parameters by a dense
 /// grid followed by compass (pattern) refinement of the best grid cells.
@@ -411,7 +406,7 @@ TEST(ActionLines, MomentArmsMatchTheDerivativeChecker) {
     for (const auto& r : reports) EXPECT_TRUE(r.passed()) << "trial " << trial << "\n"
                                                           << format_reports(reports);
   }
-  // Every obstacle span was seen both engaged and free.
+  // Every obstacle span is seen both engaged and free.
   for (int s : {0, 1, 2, 3}) {
     EXPECT_GT(engaged[s], 0) << "span " << s;
     EXPECT_LT(engaged[s], 40) << "span " << s;
@@ -506,15 +501,6 @@ TEST(MuscleFile, BadInputNamesLineAndColumn) {
 // ---------------------------------------------------------------------------------------------
 
 namespace {
-
-struct Body55 {
-  Model model = load_model(kModels + "/whole_body_55dof.yaml");
-  MuscleSet set = load_muscles(kModels + "/muscles_134.yaml", model);
-};
-const Body55& body55() {
-  static const Body55 b;
-  return b;
-}
 
 /// A random posture inside the joint limits (virtual joints: a modest pelvis pose).
 VecX random_posture(const Model& model, std::mt19937& rng) {
@@ -770,8 +756,8 @@ TEST(Muscles134, EveryLineWithoutAnObstacleIsListedAsNeedingNone) {
 
 TEST(Muscles134, LinesWithoutObstaclesStayClearOfTheBone) {
   // The data file's reasons for "no obstacle", checked over random postures: the hip lines left
-  // without one never enter the femoral head (the hip_head sphere the iliopsoas wraps; the other
-  // short hip lines did, so they wrap it now), the soleus never the talar dome (the ankle_front
+  // without one never enter the femoral head (the hip_head sphere that the iliopsoas and the other
+  // short hip lines wrap), the soleus never the talar dome (the ankle_front
   // cylinder of the dorsiflexors).
   const Body55& b = body55();
   struct Clear {
@@ -898,36 +884,4 @@ TEST(Muscles134, ShoulderLinesHaveTheirPublishedActions) {
     others = std::max(others, std::abs(moment_arm_at(b, line, rot, {{rot, 0.0}})));
   EXPECT_GT(-moment_arm_at(b, "infsp_r", rot, {{rot, 0.0}}), others);
   EXPECT_GT(moment_arm_at(b, "subsc_r", rot, {{rot, 0.0}}), others);
-}
-
-TEST(MusclesCommand, WritesAllFilesOrNothing) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / fmt::format("predyn_muscles_test_{}", ::getpid());
-  fs::remove_all(dir);
-  MusclesCommandOptions o;
-  o.model = kModels + "/whole_body_55dof.yaml";
-  o.muscles = kModels + "/muscles_134.yaml";
-  o.motion = std::string(PREDYN_SOURCE_DIR) + "/problems/data/muscles_motion_55dof.csv";
-  o.out_dir = dir.string();
-  std::ostringstream out, err;
-  ASSERT_EQ(run_muscles(o, out, err), 0) << err.str();
-  for (const char* f : {"lengths.csv", "moment_arms.csv", "pull.csv", "paths.csv", "skeleton.csv", "status.csv"})
-    EXPECT_TRUE(fs::exists(dir / f)) << f;
-  std::ifstream arms(dir / "moment_arms.csv");
-  std::string header;
-  std::getline(arms, header);
-  EXPECT_EQ(std::count(header.begin(), header.end(), ','), body55().set.total_arms);
-  EXPECT_NE(header.find("r_bic_long_r:right_elbow_flexion"), std::string::npos);
-
-  // Bad input: exit 2, one error line with file:line:column, nothing written.
-  const fs::path bad_dir = dir / "bad";
-  const fs::path bad_file = dir / "bad.yaml";
-  std::ofstream(bad_file) << "name: x\nlines:\n  - name: a\n    path:\n      - {segment: nowhere, at: [0, 0, 0]}\n";
-  o.muscles = bad_file.string();
-  o.out_dir = bad_dir.string();
-  std::ostringstream out2, err2;
-  EXPECT_EQ(run_muscles(o, out2, err2), 2);
-  EXPECT_NE(err2.str().find("bad.yaml:5:"), std::string::npos) << err2.str();
-  EXPECT_FALSE(fs::exists(bad_dir));
-  fs::remove_all(dir);
 }

@@ -1,5 +1,5 @@
 // Pants on walking legs (docs/cloth.md): the wearer's FK-driven ellipsoids, the pants mesh,
-// the shipped obstacle walk, a short pants run, and bad input for the new keys.
+// the shipped obstacle walk, a short pants run, and bad input for the wearer and pants keys.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -309,11 +309,11 @@ TEST(PantsRun, ShortCoarseRunStaysOutOfTheBodyWithAFiniteKneeTorque) {
 }
 
 // The 2 mm pants run without the quasi-static drag (proximal term on the iterate, the files'
-// default) through t = 0.35 s. Before the hinge energy was wrapped (elements.hpp) every step from
-// t = 0.25 s stalled there: a trouser fold closing flat met the 2π jump of its atan2 angle, a cliff
-// in the energy, and only the drag of a proximal term at the step's start got past it. Run with
-// the Saint Venant–Kirchhoff membrane the pants had then (the fold that closes flat is its), and
-// with the file's tension field.
+// default) through t = 0.35 s, where from t = 0.25 s a trouser fold closes flat: the atan2 of its
+// dihedral angle jumps by 2π there, and the hinge energy, with θ − θ₀ wrapped (elements.hpp), has
+// no cliff that only the drag of a proximal term at the step's start would get past. Run with the
+// Saint Venant–Kirchhoff membrane (whose fold is the one that closes flat) and with the file's
+// tension field.
 TEST(PantsRun, ThickPantsRunDragFreeWhereAFoldClosesFlat) {
   for (const bool saint_venant_kirchhoff : {true, false}) {
     predyn::ClothScenario sc = predyn::load_cloth_scenario(kSource + "/problems/cloth/pants_2mm.yaml");
