@@ -1,6 +1,6 @@
 // Hand statics: forces → torques and torques → forces for the whole 25-DOF hand, per posture.
 // Goal: ≤ 5 µs each (kinematics included). Run:
-//   build/release/benchmarks/bench_hand --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+//   build/release/bin/bench_hand --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <fmt/format.h>

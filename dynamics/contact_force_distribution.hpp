@@ -4,7 +4,7 @@
 /// contacts with Coulomb friction, the forces inside the friction pyramids nearest to reference
 /// forces that make the unactuated rows of the equations of motion (Eq. 1 with Σ Jᵀ F, the six
 /// virtual joints of the pelvis) hold — or, where no such forces exist, that leave the smallest
-/// remainder. The walk's forward-dynamics replay takes its forces from here (problems/walk.cpp).
+/// remainder. The walk's forward-dynamics replay takes its forces from here (problems/walking/walk.cpp).
 
 #include <vector>
 

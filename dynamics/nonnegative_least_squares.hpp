@@ -3,7 +3,7 @@
 /// Non-negative least squares, min ‖B x − y‖² subject to x ≥ 0, by the Lawson–Hanson active-set
 /// method, in Gram form (G = BᵀB, g = Bᵀy), with all workspace allocated once. Used where contact
 /// forces must push: the hand's normal magnitudes (hand.hpp) and the walk's ground forces as
-/// non-negative combinations of friction-pyramid edges (problems/walk.cpp).
+/// non-negative combinations of friction-pyramid edges (problems/walking/walk.cpp).
 
 #include <Eigen/Dense>
 

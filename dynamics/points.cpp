@@ -61,7 +61,7 @@ void add_external_force_derivative(const Model& model, const Data& d, int joint,
   const Vec4 x = d.A[joint] * homogeneous(local);
   // The chain from the point's joint to the root, with w_b = Z_b x per link and, per ancestor a,
   // g_a = (Z_a)ᵀ₃ F, so that Fᵀ Z_a Z_b x = g_a · w_b is a 4-term dot product per pair (a, b) instead
-  // of a 3×4 by 4 product (this function was a sixth of a contact-mode walking solve).
+  // of a 3×4 by 4 product (with that product this function is a sixth of a contact-mode walking solve).
   constexpr int kMaxChain = 64;  // on the stack: no allocation in evaluation
   Vec4 w[kMaxChain];
   int chain[kMaxChain];

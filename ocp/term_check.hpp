@@ -2,7 +2,7 @@
 /// @file term_check.hpp
 /// Every Term type is checked the same way: value against its Jacobian by the library's
 /// finite-difference checker, its declared pattern, and allocation-free evaluation. Term types are
-/// listed once (problems/term_samples.cpp) with a way to make valid inputs.
+/// listed once (problems/common/term_samples.cpp and problems/tasks.cpp) with a way to make valid inputs.
 
 #include <functional>
 #include <memory>

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Fits a garment's resistance about a joint, from a `predyn cloth` run, to a smooth passive-torque law
-for `predyn walk --garment` (dynamics/passive_torque.hpp, problems/passive_torque_file.hpp).
+for `predyn walk --garment` (dynamics/passive_torque.hpp, problems/common/passive_torque_file.hpp).
 
 The garment run writes per step the time and the resisting torque R (positive when it opposes rotation
 about +axis, docs/cloth.md); the joint angle θ(t) comes from the motion file the run followed. In the

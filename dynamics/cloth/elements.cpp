@@ -364,9 +364,8 @@ double bending_energy(const BendingElement& e, const Vec3& xe0, const Vec3& xe1,
   Vec12 dtheta;
   const double theta = dihedral_angle(xe0, xe1, xa, xb, (gradient || hessian) ? &dtheta : nullptr);
   // θ comes from atan2 and jumps by 2π where a fold closes flat (θ = ±π). Measured from θ₀ ≠ 0
-  // that jump was a cliff in the energy, k(π − θ₀)² on one side and k(π + θ₀)² on the other:
-  // Newton stalled in front of it (a trouser hem folded shut; the pants then needed the
-  // quasi-static drag to run). Wrapped into (−π, π], d is continuous everywhere: the energy is
+  // that jump is a cliff in the energy, k(π − θ₀)² on one side and k(π + θ₀)² on the other:
+  // Newton stalls in front of it (a trouser hem folded shut). Wrapped into (−π, π], d is continuous everywhere: the energy is
   // largest, kπ², where the fold is opposite its rest shape, and has a ridge there, not a cliff.
   const double d = std::remainder(theta - e.rest_angle, 2.0 * std::numbers::pi);
   const double fade = fa * fb;

@@ -94,7 +94,7 @@ struct MembraneResponse {
 ///    12-point scan of the window of ψ = 2φ where vᵀQε < 0 (around the most compressive direction)
 ///    and Newton on the stationarity condition (golden section when Newton leaves the scan's bracket). Tangent: the exact Hessian of the relaxed energy,
 ///    Q − Qv vᵀQ / vᵀQv − g_εψ g_εψᵀ / g_ψψ, where the last term is the wrinkles turning with ε
-///    (without it, at a fixed wrinkle direction, Newton took twice the iterations on the sleeve).
+///    (without it, at a fixed wrinkle direction, Newton takes twice the iterations on the sleeve).
 /// A residual fraction r of the full law is kept in compression, w = w_rel + r (½εᵀQε − w_rel)
 /// (the compressive stiffness of the wrinkles' own bending; r = 1 is Saint Venant–Kirchhoff).
 ///
@@ -121,8 +121,8 @@ double belt_segment_energy(double tension, const Vec3& xa, const Vec3& xb, Eigen
 
 /// Height ratios q = (h/|e|)/(h̄/|ē|) between which a hinge fades out (this file's header): a
 /// triangle flattened below 2 % of its rest height has all but lost its bending direction. Set
-/// low so that only collapsing triangles fade: from 10 % on (tried) the 2,160-node sleeve's last
-/// step no longer converged.
+/// low so that only collapsing triangles fade: with 10 % the 2,160-node sleeve's last step does
+/// not converge.
 inline constexpr double bending_fade_start = 0.02;  ///< q₁: full bending energy at and above
 inline constexpr double bending_fade_end = 0.005;   ///< q₀: none at and below
 

@@ -646,7 +646,7 @@ static Energies evaluate(const ClothModel& model, ClothSimulator::Impl& m, const
       m.pair_contact_energy[p] = m.pair_friction_energy[p] = 0.0;
       const RigidPose& pose = m.pose_now[b];
       const Vec3 local = pose.apply_inverse(xi);
-      // the exact projection only where contact is possible (it was the costliest part of the sweep)
+      // the exact projection only where contact is possible (it is the costliest part of the sweep)
       if (distance_lower_bound(model.bodies[b].semi_axes, local) < cp.offset) {
         const SurfaceProjection pr = project_onto_ellipsoid(model.bodies[b].semi_axes, local);
         const double pen = cp.offset - pr.distance;

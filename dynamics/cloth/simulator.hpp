@@ -46,7 +46,7 @@ struct BodyMotion {
 };
 
 /// Prescribed motion of one body as sampled rigid poses (e.g. forward kinematics of a body model
-/// along a motion file, problems/cloth_pants.hpp): the body's world pose at each time, translation
+/// along a motion file, problems/cloth/cloth_pants.hpp): the body's world pose at each time, translation
 /// interpolated linearly and rotation by slerp between samples, held constant outside the samples.
 /// Takes precedence over a BodyMotion of the same body.
 struct SampledBodyMotion {
@@ -101,8 +101,8 @@ enum class Factorization { automatic,
 ///   (like Levenberg–Marquardt) and the converged state is the equilibrium of Π.
 /// * step_start: x̂ is the state at the step's start. The term then stays in the converged state
 ///   as a drag m Δx/h² = m v/h on every moving node, which grows as the steps get shorter: on the
-///   600-node sleeve it was ~40% of the resisting torque at 20° (0.080 N·m against 0.048) and
-///   doubled it from 57 to 228 steps. Kept to reproduce results computed with it.
+///   600-node sleeve it is ~40% of the resisting torque at 20° (0.080 N·m against 0.048) and
+///   doubles it from 57 to 228 steps. Kept to reproduce results computed with it.
 /// A recentred step that fails is retried once step_start before it is halved
 /// (StepReport::drag_fallbacks counts those).
 enum class ProximalCentre { recentred,

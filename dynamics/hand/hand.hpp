@@ -245,7 +245,7 @@ class ForceRecovery {
   VecX sr_, cr_, br_, yr_, y0_;
   // The wrist's nw × nw systems (nw ≤ kMaxRootRows). C_0 C_0ᵀ is decomposed by the same JacobiSVD<MatX>
   // as the blocks (symmetric PSD: U = its eigenvectors, σ = its eigenvalues, descending), which is
-  // allocation-free once sized; a fixed-capacity SelfAdjointEigenSolver took half of this file's
+  // allocation-free once sized; a fixed-capacity SelfAdjointEigenSolver doubles this file's
   // compile time, and the dynamic one allocates in every compute.
   MatX gram0_, woodbury_;
   Eigen::JacobiSVD<MatX> gram0_svd_;

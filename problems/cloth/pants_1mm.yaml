@@ -76,10 +76,8 @@ simulation:
   steps: 98               # 0.05 s per step
   settle_steps: 3
   integration: quasi_static
-  # proximal term on the Newton iterate (the default: no drag). Until 2026-12-18 these files centred it
-  # at each step's start, whose drag m v/h was as large as the normal strides' knee torque: without
-  # it the runs stalled where a trouser fold closed flat, at the hinge angle's 2π jump, which is
-  # gone (docs/cloth.md, "Pants on walking legs")
+  # proximal term on the Newton iterate (the default: no drag; centred at each step's start, its
+  # drag m v/h would be as large as the normal strides' knee torque: docs/cloth.md, "Pants on walking legs")
   force_tolerance: 2.0e-3   # N per node (a node's weight is ~1.5e-2 N)
   membrane_hessian: projected
   project_predictor: true

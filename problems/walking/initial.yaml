@@ -23,8 +23,8 @@ transcription:
 cost:
   normalize_by_torque_limits: true
   standing_posture: 1.0       # + w * sum q_j^2 at rest (q = 0 upright): without it the walk stood leaning 20 deg, knees 34-41 deg
-  smoothing: 1.0e-4          # + w * integral |qdd|^2 dt (contact mode); at 1e-3 it was 3/4 of the objective
-  seed_smoothing: 1.0e-3     # seed mode: with 1e-4 its ZMP left the support between nodes
+  smoothing: 1.0e-4          # + w * integral |qdd|^2 dt (contact mode); at 1e-3 it would be 3/4 of the objective
+  seed_smoothing: 1.0e-3     # seed mode: with 1e-4 its ZMP leaves the support between nodes
 solver:
   name: ipopt
   hessian: exact

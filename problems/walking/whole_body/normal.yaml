@@ -23,8 +23,8 @@ transcription:
   friction_margin: 0.3       # contact mode: the samples' friction within (1 - 0.3) mu
 cost:
   normalize_by_torque_limits: true
-  smoothing: 1.0e-4          # + w * integral |qdd|^2 dt (contact mode); at 1e-3 it was 3/4 of the objective
-  seed_smoothing: 1.0e-3     # seed mode: with 1e-4 its ZMP left the support between nodes
+  smoothing: 1.0e-4          # + w * integral |qdd|^2 dt (contact mode); at 1e-3 it would be 3/4 of the objective
+  seed_smoothing: 1.0e-3     # seed mode: with 1e-4 its ZMP leaves the support between nodes
 solver:
   name: ipopt
   hessian: exact
