@@ -138,7 +138,7 @@ void add_walk(CLI::App& app, WalkArgs& a) {
   auto* wk = app.add_subcommand(
       "walk", "Predict walking over a distance: initial stage, repeated normal stride, final stage (Fig. 2)");
   a.cmd = wk;
-  wk->add_option("--distance", walk.distance, "m, from standing to standing")->check(CLI::PositiveNumber);
+  wk->add_option("--distance", walk.distance, "m, from standing to standing (> 0)");
   wk->add_option("--step-length", walk.step_length, "m (default: the stage files')");
   wk->add_option("--speed", walk.speed, "m/s (default: the stage files')");
   wk->add_option("--garment", walk.garment,
@@ -184,7 +184,7 @@ void add_cloth(CLI::App& app, ClothArgs& a) {
   a.cmd = cloth_cmd;
   cloth_cmd->add_option("file", cloth_opts.file, "garment file (YAML, problems/cloth/*.yaml)")->required();
   cloth_cmd->add_option("--out", cloth_opts.out_dir, "output directory (default results/cloth/<name>)");
-  cloth_cmd->add_option("--frames-every", cloth_opts.frames_every, "write a VTK frame every N steps")->check(CLI::PositiveNumber);
+  cloth_cmd->add_option("--frames-every", cloth_opts.frames_every, "write a VTK frame every N steps")->check(CLI::Range(1, 1000000));
   cloth_cmd->add_flag("--quiet", cloth_opts.quiet, "no progress line per step");
   cloth_cmd->add_option("--threads", cloth_opts.threads, "threads per evaluation, 1 or 2 (default 2 on a machine with >= 2 cores; same results)")
       ->check(CLI::Range(1, 2));
@@ -259,8 +259,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help
+    std::cerr << "predyn: error: " << e.what() << "\nRun with --help for more information.\n";
+    return 2;
   }
 
   try {

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs the build tree into a temporary prefix, builds tests/consumer against it with
-# find_package(predyn CONFIG), and runs it. Arguments: BUILD_DIR SOURCE_DIR WORK_DIR
+# find_package(predyn CONFIG), and runs it. Arguments: BUILD_DIR SOURCE_DIR WORK_DIR [CMAKE_ARG...]
+# (the build's own compile and link flags, so that a sanitizer build's libraries link)
 set -euo pipefail
 build=$1 source=$2 work=$3
+shift 3
 rm -rf "$work"
 cmake --install "$build" --prefix "$work/prefix" > "$work.install.log" 2>&1 || { cat "$work.install.log"; exit 1; }
 cmake -S "$source/tests/consumer" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix" > /dev/null
+  -DCMAKE_PREFIX_PATH="$work/prefix" "$@" > /dev/null
 cmake --build "$work/build"
 "$work/build/consumer"
 # the installed binary finds its installed data, wherever the prefix is
