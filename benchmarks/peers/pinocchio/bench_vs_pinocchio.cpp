@@ -178,8 +178,8 @@ struct Case {
         model.name.c_str(), model.nq, kCheckStates, e_frame, e_tau, e_dq, e_dv, e_m);
     if (e_frame > kTolerance || e_tau > kTolerance || e_dq > kTolerance || e_dv > kTolerance ||
         e_m > kTolerance)
-      fail("the Pinocchio twin of '" + model.name + "' does not reproduce predyn (tolerance " +
-           std::to_string(kTolerance) + "); no timing is meaningful");
+      fail("the Pinocchio twin of '" + model.name +
+           "' does not reproduce predyn (tolerance 1e-9 relative); no timing is meaningful");
   }
 };
 

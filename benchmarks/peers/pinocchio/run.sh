@@ -59,15 +59,17 @@ else
 fi
 
 bin=$SCRATCH/bench_vs_pinocchio
+# Our stand-ins for Pinocchio's CMake-generated headers come first (-I before -isystem); Pinocchio's
+# own headers as system headers (their C++20 deprecation warnings are not ours).
+build=("$CXX" "${FLAGS[@]}" -DFMT_SHARED -DPREDYN_MODELS_DIR="\"$root/dynamics/models\""
+  -I"$here/include" -I"$root" -isystem "$pin_include" -isystem /usr/include/eigen3
+  "$here/bench_vs_pinocchio.cpp" "$lib" -lbenchmark -lfmt -lyaml-cpp -lpthread -o "$bin")
+# Rebuilt when the command, the program, the stand-in headers or predyn's library change.
 stamp=$SCRATCH/bench_vs_pinocchio.inputs
-inputs="$CXX ${FLAGS[*]} $pin_include $lib $(stat -c %Y "$lib" "$here"/run.sh "$here"/bench_vs_pinocchio.cpp "$here"/include/pinocchio/*.hpp | tr '\n' ' ')"
+inputs="${build[*]} $(stat -c %Y "$lib" "$here"/bench_vs_pinocchio.cpp "$here"/include/pinocchio/*.hpp | tr '\n' ' ')"
 if [[ ! -x $bin || ! -f $stamp || $(cat "$stamp") != "$inputs" ]]; then
   echo "building $bin (Pinocchio $pin_version, header-only) ..."
-  # Our stand-ins for Pinocchio's CMake-generated headers come first (-I before -isystem);
-  # Pinocchio's own headers as system headers (their C++20 deprecation warnings are not ours).
-  "$CXX" "${FLAGS[@]}" -DFMT_SHARED -DPREDYN_MODELS_DIR="\"$root/dynamics/models\"" \
-    -I"$here/include" -I"$root" -isystem "$pin_include" -isystem /usr/include/eigen3 \
-    "$here/bench_vs_pinocchio.cpp" "$lib" -lbenchmark -lfmt -lyaml-cpp -lpthread -o "$bin"
+  "${build[@]}"
   echo "$inputs" >"$stamp"
 fi
 
@@ -84,16 +86,21 @@ try:
     runs = json.load(open(sys.argv[1]))["benchmarks"]
 except (OSError, ValueError):
     sys.exit(0)  # nothing was timed (e.g. a --benchmark_filter that matched nothing)
-med = {r["run_name"]: r["real_time"] for r in runs if r.get("aggregate_name") == "median"}
-cv = {r["run_name"]: r["real_time"] for r in runs if r.get("aggregate_name") == "cv"}
-print("\nmedian µs per call (coefficient of variation over the repetitions)")
-print(f"{'quantity':<44}{'DOF':>4}{'predyn':>16}{'Pinocchio':>16}{'predyn/Pinocchio':>18}")
-for what, label in (("tau", "τ  (inverse_dynamics | rnea)"),
-                    ("derivs", "τ, ∂τ/∂q, ∂τ/∂q̇, M  (| computeRNEADerivatives)")):
-    for dof in (18, 55):
-        a, b = f"{what}/predyn/{dof}", f"{what}/pinocchio/{dof}"
-        if a in med and b in med:
-            ca, cb = f"{100 * cv.get(a, 0):.0f}%", f"{100 * cv.get(b, 0):.0f}%"
-            print(f"{label:<44}{dof:>4}{med[a]:>10.3f} ({ca:>3}){med[b]:>10.3f} ({cb:>3}){med[a] / med[b]:>17.2f}×")
-print(f"\nraw results: {sys.argv[1]}")
+agg = {(r["run_name"], r["aggregate_name"]): r for r in runs if "aggregate_name" in r}
+rows = (("tau", "τ: inverse_dynamics vs rnea"),
+        ("derivs", "τ,∂τ/∂q,∂τ/∂q̇,M: vs computeRNEADerivatives"))
+# CPU time is the time the thread ran; on a loaded shared machine wall time also counts preemption.
+for key, title in (("cpu_time", "CPU time"), ("real_time", "wall time")):
+    print(f"\nmedian {title}, µs per call (cv over the repetitions in brackets)")
+    print(f"{'':<46}{'DOF':>4}{'predyn':>15}{'Pinocchio':>15}{'ratio':>8}")
+    for what, label in rows:
+        for dof in (18, 55):
+            a, b = f"{what}/predyn/{dof}", f"{what}/pinocchio/{dof}"
+            if (a, "median") not in agg or (b, "median") not in agg:
+                continue
+            ma, mb = agg[a, "median"][key], agg[b, "median"][key]
+            ca, cb = (100 * agg.get((n, "cv"), {}).get(key, 0) for n in (a, b))
+            print(f"{label:<46}{dof:>4}{ma:>9.2f} ({ca:2.0f}%){mb:>9.2f} ({cb:2.0f}%){ma / mb:>7.2f}×")
+print("\nratio = predyn / Pinocchio (below 1: predyn faster)")
+print(f"raw results: {sys.argv[1]}")
 EOF
