@@ -21,59 +21,51 @@ struct Limits {
          replay = 1e-3;
 };
 
-}  // namespace
-
-int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err) {
+/// The three stage files of opt.stages_dir into `req` (each stage's transcription and solver) and
+/// the model they name; InputError when a file is wrong or the three do not fit together.
+std::unique_ptr<Model> load_stage_files(const WalkCommandOptions& opt, WalkRequest& req) {
   namespace fs = std::filesystem;
-  WalkRequest req;
-  std::unique_ptr<Model> model;
-  try {
-    const fs::path dir(opt.stages_dir);
-    WalkingStageFile fi = load_walking_stage_file((dir / "initial.yaml").string());
-    WalkingStageFile fn = load_walking_stage_file((dir / "normal.yaml").string());
-    WalkingStageFile ff = load_walking_stage_file((dir / "final.yaml").string());
-    if (fi.spec.stage != WalkingStage::Initial || fn.spec.stage != WalkingStage::Normal ||
-        ff.spec.stage != WalkingStage::Final)
-      throw InputError(opt.stages_dir, 0, 0, "initial.yaml, normal.yaml and final.yaml must declare those stages");
-    if (fi.model_path != fn.model_path || ff.model_path != fn.model_path)
-      throw InputError(fn.path, 0, 0, "the three stage files must name the same model");
-    model = std::move(fn.model);
-    req.distance = opt.distance;
-    req.normal = fn.spec;
-    req.solver = fn.solver;
-    req.initial = fi.spec;
-    req.final = ff.spec;
-    req.initial_solver = fi.solver;
-    req.final_solver = ff.solver;
-    if (opt.step_length) req.normal.gait.step_length = *opt.step_length;
-    if (opt.speed) req.normal.gait.speed = *opt.speed;
-    if (opt.mode) {
-      if (*opt.mode == "seed") req.normal.mode = WalkingMode::Seed;
-      else if (*opt.mode == "contact") req.normal.mode = WalkingMode::Contact;
-      else throw InputError("--mode", 0, 0, fmt::format("expected seed or contact, got '{}'", *opt.mode));
-    }
-    if (!(req.distance > 0)) throw InputError("--distance", 0, 0, fmt::format("must be positive, got {}", req.distance));
-    if (!(req.normal.gait.step_length > 0.1 && req.normal.gait.step_length < 2.0))
-      throw InputError("--step-length", 0, 0,
-                       fmt::format("expected a step length in (0.1, 2) m, got {}", req.normal.gait.step_length));
-    if (!(req.normal.gait.speed > 0.1 && req.normal.gait.speed < 5.0))
-      throw InputError("--speed", 0, 0, fmt::format("expected a speed in (0.1, 5) m/s, got {}", req.normal.gait.speed));
-    for (auto* s : {&req.solver, &*req.initial_solver, &*req.final_solver}) s->quiet = opt.quiet;
-    if (opt.garment) req.normal.passive_torques = load_passive_torques(*opt.garment, *model);
-  } catch (const InputError& e) {
-    err << "predyn: error: " << e.what() << "\n";
-    return 2;
-  }
+  const fs::path dir(opt.stages_dir);
+  WalkingStageFile fi = load_walking_stage_file((dir / "initial.yaml").string());
+  WalkingStageFile fn = load_walking_stage_file((dir / "normal.yaml").string());
+  WalkingStageFile ff = load_walking_stage_file((dir / "final.yaml").string());
+  if (fi.spec.stage != WalkingStage::Initial || fn.spec.stage != WalkingStage::Normal ||
+      ff.spec.stage != WalkingStage::Final)
+    throw InputError(opt.stages_dir, 0, 0, "initial.yaml, normal.yaml and final.yaml must declare those stages");
+  if (fi.model_path != fn.model_path || ff.model_path != fn.model_path)
+    throw InputError(fn.path, 0, 0, "the three stage files must name the same model");
+  req.normal = fn.spec;
+  req.solver = fn.solver;
+  req.initial = fi.spec;
+  req.final = ff.spec;
+  req.initial_solver = fi.solver;
+  req.final_solver = ff.solver;
+  return std::move(fn.model);
+}
 
-  WalkResult w;
-  try {
-    w = solve_walk(*model, req);
-  } catch (const std::invalid_argument& e) {
-    err << "predyn: error: " << e.what() << "\n";
-    return 2;
+/// The command line over the stage files: distance, step length, speed and mode, each checked
+/// (InputError naming the option), the solvers' verbosity and the garment's passive torques.
+void apply_command_line(const WalkCommandOptions& opt, const Model& model, WalkRequest& req) {
+  req.distance = opt.distance;
+  if (opt.step_length) req.normal.gait.step_length = *opt.step_length;
+  if (opt.speed) req.normal.gait.speed = *opt.speed;
+  if (opt.mode) {
+    if (*opt.mode == "seed") req.normal.mode = WalkingMode::Seed;
+    else if (*opt.mode == "contact") req.normal.mode = WalkingMode::Contact;
+    else throw InputError("--mode", 0, 0, fmt::format("expected seed or contact, got '{}'", *opt.mode));
   }
+  if (!(req.distance > 0)) throw InputError("--distance", 0, 0, fmt::format("must be positive, got {}", req.distance));
+  if (!(req.normal.gait.step_length > 0.1 && req.normal.gait.step_length < 2.0))
+    throw InputError("--step-length", 0, 0,
+                     fmt::format("expected a step length in (0.1, 2) m, got {}", req.normal.gait.step_length));
+  if (!(req.normal.gait.speed > 0.1 && req.normal.gait.speed < 5.0))
+    throw InputError("--speed", 0, 0, fmt::format("expected a speed in (0.1, 5) m/s, got {}", req.normal.gait.speed));
+  for (auto* s : {&req.solver, &*req.initial_solver, &*req.final_solver}) s->quiet = opt.quiet;
+  if (opt.garment) req.normal.passive_torques = load_passive_torques(*opt.garment, model);
+}
 
-  // ---- report ----
+/// What the walk fails to meet: the stages not solved, then each check beyond its limit (Limits).
+std::vector<std::string> walk_failures(const WalkResult& w, WalkingMode mode) {
   const Limits lim;
   const WalkVerification& v = w.verification;
   std::vector<std::string> failures;
@@ -91,16 +83,60 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   check(v.max_node_violation, lim.node_violation, "constraint violation at the nodes");
   check(v.max_penetration, lim.penetration, fmt::format("ground penetration between nodes (m; {})", v.penetration_worst));
   check(v.max_joint_limit_violation, lim.joint_limits, "joint-limit violation between nodes");
-  if (req.normal.mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
+  if (mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
   check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
-  if (req.normal.mode == WalkingMode::Contact) {
+  if (mode == WalkingMode::Contact) {
     check(v.replay.deviation, lim.replay, fmt::format("forward-dynamics replay deviation ({})", v.replay.worst));
   }
+  return failures;
+}
 
-  // steady walking: the gait measures come from the repeated normal strides when there are any
-  GaitSummaryOptions gait_options;
-  for (int r = 0; r < w.normal_repeats; ++r) gait_options.stages.push_back(1 + r);
-  const GaitSummary gait = summarize_gait(w.trajectory, gait_options);
+/// summary.json's entry of one stage: its solve and the size of its problem.
+nlohmann::ordered_json stage_json(const SolvedStage& s) {
+  nlohmann::ordered_json st;
+  st["status"] = solvers::to_string(s.result.status);
+  st["solver_status"] = s.result.solver_status;
+  st["objective"] = s.result.objective;
+  st["max_violation"] = s.result.max_violation;
+  st["worst_constraint"] = s.result.worst_constraint_name;
+  st["iterations"] = s.result.iterations;
+  st["wall_time_s"] = s.result.wall_time;
+  st["warm_start_iterations"] = s.warm_start_iterations;
+  st["warm_start_wall_time_s"] = s.warm_start_seconds;
+  st["variables"] = s.stage.problem->num_variables();
+  st["constraints"] = s.stage.problem->num_constraints();
+  st["duration_s"] = s.stage.duration;
+  return st;
+}
+
+/// summary.json's verification entry: the worst values on and between the nodes and of the replay.
+nlohmann::ordered_json verification_json(const WalkVerification& v) {
+  return nlohmann::ordered_json{{"max_node_violation", v.max_node_violation},
+                                {"worst_node_constraint", v.worst_node_constraint},
+                                {"max_penetration_between_nodes_m", v.max_penetration},
+                                {"penetration_worst", v.penetration_worst},
+                                {"max_stance_slip_m", v.max_stance_slip},
+                                {"stance_slip_worst", v.stance_slip_worst},
+                                {"max_contact_lift_m", v.max_contact_lift},
+                                {"contact_lift_worst", v.contact_lift_worst},
+                                {"max_joint_limit_violation", v.max_joint_limit_violation},
+                                {"max_zmp_outside_support_m", v.max_zmp_outside},
+                                {"zmp_worst", v.zmp_worst},
+                                {"max_junction_jump_q", v.max_junction_jump_q},
+                                {"max_junction_jump_qd", v.max_junction_jump_qd},
+                                {"max_replay_deviation_rad", v.replay.deviation},
+                                {"replay_status", v.replay.status},
+                                {"replay_worst", v.replay.worst},
+                                {"max_replay_force_change_n", v.replay.max_force_change},
+                                {"replay_force_change_worst", v.replay.force_change_worst},
+                                {"max_replay_unbalanced", v.replay.max_unbalanced},
+                                {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
+}
+
+/// summary.json: the verdict and its failures, the walk's composition, each stage, the verification
+/// and the gait measures.
+nlohmann::ordered_json walk_summary(const WalkCommandOptions& opt, const WalkRequest& req, const WalkResult& w,
+                                    const std::vector<std::string>& failures, const GaitSummary& gait) {
   nlohmann::ordered_json j;
   j["status"] = failures.empty() ? "solved" : "failed";
   j["failures"] = failures;
@@ -111,55 +147,29 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   j["duration_s"] = w.trajectory.time.empty() ? 0.0 : w.trajectory.time.back();
   j["garment"] = opt.garment ? nlohmann::ordered_json(*opt.garment) : nlohmann::ordered_json();
   for (const PassiveJointTorque& l : req.normal.passive_torques) j["passive_torque_joints"].push_back(l.joint_name);
-  for (const SolvedStage& s : w.stages) {
-    nlohmann::ordered_json st;
-    st["status"] = solvers::to_string(s.result.status);
-    st["solver_status"] = s.result.solver_status;
-    st["objective"] = s.result.objective;
-    st["max_violation"] = s.result.max_violation;
-    st["worst_constraint"] = s.result.worst_constraint_name;
-    st["iterations"] = s.result.iterations;
-    st["wall_time_s"] = s.result.wall_time;
-    st["warm_start_iterations"] = s.warm_start_iterations;
-    st["warm_start_wall_time_s"] = s.warm_start_seconds;
-    st["variables"] = s.stage.problem->num_variables();
-    st["constraints"] = s.stage.problem->num_constraints();
-    st["duration_s"] = s.stage.duration;
-    j["stages"][s.name] = st;
-  }
-  j["verification"] = nlohmann::ordered_json{{"max_node_violation", v.max_node_violation},
-                                             {"worst_node_constraint", v.worst_node_constraint},
-                                             {"max_penetration_between_nodes_m", v.max_penetration},
-                                             {"penetration_worst", v.penetration_worst},
-                                             {"max_stance_slip_m", v.max_stance_slip},
-                                             {"stance_slip_worst", v.stance_slip_worst},
-                                             {"max_contact_lift_m", v.max_contact_lift},
-                                             {"contact_lift_worst", v.contact_lift_worst},
-                                             {"max_joint_limit_violation", v.max_joint_limit_violation},
-                                             {"max_zmp_outside_support_m", v.max_zmp_outside},
-                                             {"zmp_worst", v.zmp_worst},
-                                             {"max_junction_jump_q", v.max_junction_jump_q},
-                                             {"max_junction_jump_qd", v.max_junction_jump_qd},
-                                             {"max_replay_deviation_rad", v.replay.deviation},
-                                             {"replay_status", v.replay.status},
-                                             {"replay_worst", v.replay.worst},
-                                             {"max_replay_force_change_n", v.replay.max_force_change},
-                                             {"replay_force_change_worst", v.replay.force_change_worst},
-                                             {"max_replay_unbalanced", v.replay.max_unbalanced},
-                                             {"replay_unbalanced_worst", v.replay.unbalanced_worst}};
+  for (const SolvedStage& s : w.stages) j["stages"][s.name] = stage_json(s);
+  j["verification"] = verification_json(w.verification);
   j["gait"] = to_json(gait);
-  try {
-    fs::create_directories(opt.out_dir);
-    const fs::path o(opt.out_dir);
-    write_walking_solution_csv(w.trajectory, (o / "solution.csv").string());
-    write_opensim_mot(w.trajectory, (o / "walk.mot").string());
-    write_file_atomically((o / "summary.json").string(), j.dump(2) + "\n");
-  } catch (const std::exception& e) {
-    err << "predyn: error: " << e.what() << "\n";
-    return 2;
-  }
+  return j;
+}
+
+/// solution.csv, walk.mot (for OpenSim) and summary.json in out_dir, created when missing.
+void write_walk_files(const std::string& out_dir, const WalkingTrajectory& tr, const nlohmann::ordered_json& j) {
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  const fs::path o(out_dir);
+  write_walking_solution_csv(tr, (o / "solution.csv").string());
+  write_opensim_mot(tr, (o / "walk.mot").string());
+  write_file_atomically((o / "summary.json").string(), j.dump(2) + "\n");
+}
+
+/// The report on stdout: the walk's composition, each stage's solve, the checks between the nodes, the
+/// replay (contact mode), the gait summary and where the files are.
+void print_walk_report(std::ostream& out, const WalkCommandOptions& opt, const WalkRequest& req, const WalkResult& w,
+                       double duration, const GaitSummary& gait) {
+  const WalkVerification& v = w.verification;
   out << fmt::format("walk of {} m: initial stage, {} x normal stride, final stage ({} mode), {:.2f} s\n", req.distance,
-                     w.normal_repeats, w.trajectory.mode, j["duration_s"].get<double>());
+                     w.normal_repeats, w.trajectory.mode, duration);
   for (const SolvedStage& s : w.stages)
     out << fmt::format(
         "  {:<8} {:<16} objective {:.6g}  iterations {:>4}  {:.2f} s  max violation {:.2e}"
@@ -180,6 +190,42 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
         v.replay.max_unbalanced, v.replay.unbalanced_worst);
   out << format_gait_summary(gait);
   out << fmt::format("results in {}/ (solution.csv, summary.json, walk.mot)\n", opt.out_dir);
+}
+
+}  // namespace
+
+int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err) {
+  WalkRequest req;
+  std::unique_ptr<Model> model;
+  try {
+    model = load_stage_files(opt, req);
+    apply_command_line(opt, *model, req);
+  } catch (const InputError& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  WalkResult w;
+  try {
+    w = solve_walk(*model, req);
+  } catch (const std::invalid_argument& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+
+  const std::vector<std::string> failures = walk_failures(w, req.normal.mode);
+  // steady walking: the gait measures come from the repeated normal strides when there are any
+  GaitSummaryOptions gait_options;
+  for (int r = 0; r < w.normal_repeats; ++r) gait_options.stages.push_back(1 + r);
+  const GaitSummary gait = summarize_gait(w.trajectory, gait_options);
+  const nlohmann::ordered_json j = walk_summary(opt, req, w, failures, gait);
+  try {
+    write_walk_files(opt.out_dir, w.trajectory, j);
+  } catch (const std::exception& e) {
+    err << "predyn: error: " << e.what() << "\n";
+    return 2;
+  }
+  print_walk_report(out, opt, req, w, j["duration_s"].get<double>(), gait);
   for (const std::string& f : failures) err << "predyn: " << f << "\n";
   return failures.empty() ? 0 : 1;
 }

@@ -352,22 +352,27 @@ MatX friction_cone_wrenches(const std::vector<Vec3>& positions, const std::vecto
   return W;
 }
 
-EpsilonReport ferrari_canny_epsilon(const MatX& W, int directions) {
+namespace {
+
+/// The rank of W (singular values above a relative tolerance) into rep. A flat hull (rank < d) has the
+/// origin on its boundary at best: ε = 0 exactly, the missing direction being the left singular vector
+/// of the smallest singular value (rep.direction). Returns whether the hull is flat.
+bool flat_wrench_set(const MatX& W, EpsilonReport& rep) {
   const int d = static_cast<int>(W.rows()), m = static_cast<int>(W.cols());
-  EpsilonReport rep;
-  rep.direction = VecX::Zero(d);
-  if (m == 0 || d == 0) return rep;
-  // A flat hull (rank < d) has the origin on its boundary at best: ε = 0 exactly, the missing direction
-  // being the left singular vector of the smallest singular value.
   const Eigen::JacobiSVD<MatX> svd(W, Eigen::ComputeFullU);
   const auto& sv = svd.singularValues();
   const double tol = std::max(d, m) * std::numeric_limits<double>::epsilon() * (sv.size() ? sv[0] : 0.0) * 10;
   for (int i = 0; i < sv.size(); ++i) rep.rank += sv[i] > tol ? 1 : 0;
   if (rep.rank < d) {
     rep.direction = svd.matrixU().col(d - 1);
-    return rep;
+    return true;
   }
-  // h(u) = max_i w_iᵀ u on ±e_k and quasi-uniform random directions (a fixed seed: reproducible reports)
+  return false;
+}
+
+/// The directions h(u) is sampled on: ±e_k, then `directions` quasi-uniform random unit directions
+/// (a fixed seed: reproducible reports); d × (2d + directions).
+MatX sampled_directions(int d, int directions) {
   const int nd = 2 * d + std::max(0, directions);
   MatX U(d, nd);
   U.leftCols(d).setIdentity();
@@ -378,6 +383,126 @@ EpsilonReport ferrari_canny_epsilon(const MatX& W, int directions) {
     for (int i = 0; i < d; ++i) U(i, k) = gauss(rng);
     U.col(k).normalize();
   }
+  return U;
+}
+
+/// The refinement of ferrari_canny_epsilon from one sampled direction, with its workspaces sized once
+/// for all starts. (1) Facet snap: through the d wrenches most extreme along u (greedily linearly
+/// independent) passes the hyperplane aᵀw = 1; u ← a/|a| while that lowers h. (2) Once that hyperplane
+/// supports the hull (a facet, at distance 1/|a|), walk the facet graph: replace one vertex of the
+/// facet's d-set by any other wrench; those giving supporting hyperplanes are the neighbouring facets
+/// across that ridge; move to the closest while it is closer (a local minimum of the facet distance).
+class FacetSearch {
+ public:
+  explicit FacetSearch(const MatX& W)
+      : W_(W), d_(static_cast<int>(W.rows())), m_(static_cast<int>(W.cols())), S_(d_, d_), scores_(m_), un_(d_), idx_(m_), set_(d_), trial_(d_), a_(d_), a_try_(d_) {}
+
+  /// From u with h(u) = hu: the snap, then the walk when the snap ends on a facet. Returns the lowest
+  /// h reached, its direction in u; counts the improving steps in `refined`.
+  double refine(VecX& u, double hu, int& refined) {
+    const bool have_set = snap(u, hu, refined);
+    if (have_set && (W_.transpose() * a_).maxCoeff() <= 1.0 + kSupportTol) walk(u, hu, refined);
+    return hu;
+  }
+
+ private:
+  static constexpr double kSupportTol = 1e-10;
+
+  /// aᵀw_c = 1 for c in cols; false if no such hyperplane.
+  bool hyperplane(const std::vector<int>& cols, VecX& a) {
+    for (int i = 0; i < d_; ++i) S_.col(i) = W_.col(cols[i]);
+    const Eigen::FullPivLU<MatX> lu(S_.transpose());
+    if (!lu.isInvertible()) return false;
+    a = lu.solve(VecX::Ones(d_));
+    return std::isfinite(a.norm()) && a.norm() > 1e-300;
+  }
+
+  /// The d wrenches most extreme along u that are linearly independent (greedily) into trial_;
+  /// false when fewer than d are.
+  bool extreme_set(const VecX& u) {
+    scores_.noalias() = W_.transpose() * u;
+    for (int i = 0; i < m_; ++i) idx_[i] = i;
+    std::sort(idx_.begin(), idx_.end(), [&](int x, int y) { return scores_[x] > scores_[y]; });
+    int taken = 0;
+    for (int i = 0; i < m_ && taken < d_; ++i) {
+      S_.col(taken) = W_.col(idx_[i]);
+      if (Eigen::FullPivLU<MatX>(S_.leftCols(taken + 1)).rank() == taken + 1) trial_[taken++] = idx_[i];
+    }
+    return taken == d_;
+  }
+
+  /// (1) The facet snap, at most 60 times; true when it moved u at least once (set_ and a_ then hold
+  /// the last hyperplane).
+  bool snap(VecX& u, double& hu, int& refined) {
+    bool have_set = false;
+    for (int it = 0; it < 60; ++it) {
+      if (!extreme_set(u) || !hyperplane(trial_, a_try_)) break;
+      un_ = a_try_ / a_try_.norm();
+      const double hn = (W_.transpose() * un_).maxCoeff();
+      if (!(hn < hu - 1e-14 * std::abs(hu))) break;
+      u = un_;
+      hu = hn;
+      set_ = trial_;
+      a_ = a_try_;
+      have_set = true;
+      ++refined;
+    }
+    return have_set;
+  }
+
+  /// The supporting hyperplane across a ridge of the facet set_ closest to the origin, if closer than
+  /// `best_adj` (the facet's own distance): its d-set into next, its a into a_next.
+  void closest_neighbour(double dist, double& best_adj, std::vector<int>& next, VecX& a_next) {
+    for (int j = 0; j < d_; ++j)
+      for (int k = 0; k < m_; ++k) {
+        if (std::find(set_.begin(), set_.end(), k) != set_.end()) continue;
+        trial_ = set_;
+        trial_[j] = k;
+        if (!hyperplane(trial_, a_try_) || (W_.transpose() * a_try_).maxCoeff() > 1.0 + kSupportTol) continue;
+        const double dk = 1.0 / a_try_.norm();
+        if (dk < best_adj - 1e-13 * dist) {
+          best_adj = dk;
+          next = trial_;
+          a_next = a_try_;
+        }
+      }
+  }
+
+  /// (2) The facet walk from the facet set_, at most 200 steps.
+  void walk(VecX& u, double& hu, int& refined) {
+    for (int step = 0; step < 200; ++step) {
+      double dist = 1.0 / a_.norm(), best_adj = dist;
+      std::vector<int> next;
+      VecX a_next;
+      closest_neighbour(dist, best_adj, next, a_next);
+      if (next.empty()) break;
+      set_ = next;
+      a_ = a_next;
+      u = a_ / a_.norm();
+      hu = best_adj;
+      ++refined;
+    }
+  }
+
+  const MatX& W_;
+  const int d_, m_;
+  MatX S_;
+  VecX scores_, un_;
+  std::vector<int> idx_, set_, trial_;
+  VecX a_, a_try_;
+};
+
+}  // namespace
+
+EpsilonReport ferrari_canny_epsilon(const MatX& W, int directions) {
+  const int d = static_cast<int>(W.rows()), m = static_cast<int>(W.cols());
+  EpsilonReport rep;
+  rep.direction = VecX::Zero(d);
+  if (m == 0 || d == 0) return rep;
+  if (flat_wrench_set(W, rep)) return rep;
+  // h(u) = max_i w_iᵀ u on the sampled directions; the refinement starts from the best 32
+  const MatX U = sampled_directions(d, directions);
+  const int nd = static_cast<int>(U.cols());
   const MatX H = W.transpose() * U;  // m × nd
   const VecX h = H.colwise().maxCoeff().transpose();
   std::vector<int> order(nd);
@@ -390,73 +515,10 @@ EpsilonReport ferrari_canny_epsilon(const MatX& W, int directions) {
     rep.direction = best_u;
     return rep;
   }
-  // Refinement from the best sampled directions. (1) Facet snap: through the d wrenches most extreme along
-  // u (greedily linearly independent) passes the hyperplane aᵀw = 1; u ← a/|a| while that lowers h. (2) Once
-  // that hyperplane supports the hull (a facet, at distance 1/|a|), walk the facet graph: replace one vertex
-  // of the facet's d-set by any other wrench; those giving supporting hyperplanes are the neighbouring facets
-  // across that ridge; move to the closest while it is closer (a local minimum of the facet distance).
-  MatX S(d, d);
-  VecX scores(m), un(d);
-  std::vector<int> idx(m), set(d), trial(d);
-  auto hyperplane = [&](const std::vector<int>& cols, VecX& a) {  // aᵀw_c = 1 for c in cols; false if none
-    for (int i = 0; i < d; ++i) S.col(i) = W.col(cols[i]);
-    const Eigen::FullPivLU<MatX> lu(S.transpose());
-    if (!lu.isInvertible()) return false;
-    a = lu.solve(VecX::Ones(d));
-    return std::isfinite(a.norm()) && a.norm() > 1e-300;
-  };
-  const double support_tol = 1e-10;
-  VecX a(d), a_try(d);
+  FacetSearch search(W);
   for (int s0 = 0; s0 < starts; ++s0) {
     VecX u = U.col(order[s0]);
-    double hu = h[order[s0]];
-    bool have_set = false;
-    for (int it = 0; it < 60; ++it) {
-      scores.noalias() = W.transpose() * u;
-      for (int i = 0; i < m; ++i) idx[i] = i;
-      std::sort(idx.begin(), idx.end(), [&](int x, int y) { return scores[x] > scores[y]; });
-      int taken = 0;
-      for (int i = 0; i < m && taken < d; ++i) {
-        S.col(taken) = W.col(idx[i]);
-        if (Eigen::FullPivLU<MatX>(S.leftCols(taken + 1)).rank() == taken + 1) trial[taken++] = idx[i];
-      }
-      if (taken < d || !hyperplane(trial, a_try)) break;
-      un = a_try / a_try.norm();
-      const double hn = (W.transpose() * un).maxCoeff();
-      if (!(hn < hu - 1e-14 * std::abs(hu))) break;
-      u = un;
-      hu = hn;
-      set = trial;
-      a = a_try;
-      have_set = true;
-      ++rep.refined;
-    }
-    if (have_set && (W.transpose() * a).maxCoeff() <= 1.0 + support_tol) {
-      for (int step = 0; step < 200; ++step) {
-        double dist = 1.0 / a.norm(), best_adj = dist;
-        std::vector<int> next;
-        VecX a_next;
-        for (int j = 0; j < d; ++j)
-          for (int k = 0; k < m; ++k) {
-            if (std::find(set.begin(), set.end(), k) != set.end()) continue;
-            trial = set;
-            trial[j] = k;
-            if (!hyperplane(trial, a_try) || (W.transpose() * a_try).maxCoeff() > 1.0 + support_tol) continue;
-            const double dk = 1.0 / a_try.norm();
-            if (dk < best_adj - 1e-13 * dist) {
-              best_adj = dk;
-              next = trial;
-              a_next = a_try;
-            }
-          }
-        if (next.empty()) break;
-        set = next;
-        a = a_next;
-        u = a / a.norm();
-        hu = best_adj;
-        ++rep.refined;
-      }
-    }
+    const double hu = search.refine(u, h[order[s0]], rep.refined);
     if (hu < best) {
       best = hu;
       best_u = u;
@@ -480,14 +542,12 @@ void add_hand_terms(TermRegistry& registry) {
                "(docs/hand.md)");
 }
 
-/// The `hand_grasp` term: see docs/hand.md ("Grasp problems").
-void hand_grasp_term(const TermContext& c) {
+namespace {
+
+/// The hand description `hand` (relative to the problem file; the shipped one when absent), checked
+/// against the problem's model joint by joint: the grasp's posture q is the model's.
+HandPtr load_grasp_hand(const TermContext& c, const YAML::Node& p, const Model& model) {
   const YamlReader& r = c.reader();
-  const YAML::Node p = c.parameters({"hand", "object", "contacts", "friction", "max_normal_angle", "task_wrench",
-                                     "objective", "clearance", "min_normal_force"});
-  const Model& model = c.require_model();
-  const PhaseInfo& ph = c.phase();
-  // the hand description (relative to the problem file)
   std::string hand_path = default_hand_file();
   if (p["hand"]) {
     std::filesystem::path hp = r.str(p["hand"], "hand_grasp hand");
@@ -501,45 +561,43 @@ void hand_grasp_term(const TermContext& c) {
     if (hand->model().joints[j].name != model.joints[j].name)
       c.fail(c.node(), fmt::format("the hand's joint {} is '{}', the problem's model has '{}' (use the same model file)", j,
                                    hand->model().joints[j].name, model.joints[j].name));
-  // the object
-  const YAML::Node on = c.require(p, "object");
-  r.allow_keys(on, {"shape", "radius", "length", "size", "mass", "position", "axis", "x_axis", "y_axis"},
-               "hand_grasp object");
-  GraspObject obj;
-  const std::string shape = r.str(r.require(on, "shape", "hand_grasp object"), "object shape");
-  if (shape == "sphere") obj.shape = GraspObject::Shape::Sphere;
-  else if (shape == "cylinder") obj.shape = GraspObject::Shape::Cylinder;
-  else if (shape == "box") obj.shape = GraspObject::Shape::Box;
-  else c.fail(on["shape"], fmt::format("object shape: expected sphere, cylinder or box, got '{}'", shape));
-  const bool box = obj.shape == GraspObject::Shape::Box;
-  if (box) {
-    for (const char* k : {"radius", "length", "axis"})
-      if (on[k]) c.fail(on[k], fmt::format("object: a box takes 'size' (and 'x_axis', 'y_axis'), not '{}'", k));
-    const Vec3 size = r.vector(r.require(on, "size", "hand_grasp object"), "box size [x, y, z] (m)", 3, false, false);
-    if (size.minCoeff() <= 0) c.fail(on["size"], fmt::format("box size: expected three lengths > 0, got [{}, {}, {}]",
-                                                             size.x(), size.y(), size.z()));
-    obj.half_size = size / 2;
-    // orientation: the box's x and y axes in the world (y is made orthogonal to x; z = x × y)
-    const Vec3 ex = on["x_axis"] ? Vec3(r.vector(on["x_axis"], "box x_axis", 3, false, false)) : Vec3::UnitX();
-    Vec3 ey = on["y_axis"] ? Vec3(r.vector(on["y_axis"], "box y_axis", 3, false, false)) : Vec3::UnitY();
-    if (ex.norm() < 1e-9) c.fail(on["x_axis"], "box x_axis: expected a non-zero vector");
-    const Vec3 ux = ex.normalized();
-    ey -= ux * ux.dot(ey);
-    if (ey.norm() < 1e-6) c.fail(on["y_axis"] ? on["y_axis"] : on, "box y_axis: expected a vector not parallel to x_axis");
-    obj.rotation.col(0) = ux;
-    obj.rotation.col(1) = ey.normalized();
-    obj.rotation.col(2) = ux.cross(obj.rotation.col(1));
-    obj.radius = obj.half_size.maxCoeff();  // only a scale (torque_scale) for a box
-  } else {
-    if (on["size"] || on["x_axis"] || on["y_axis"])
-      c.fail(on["size"] ? on["size"] : (on["x_axis"] ? on["x_axis"] : on["y_axis"]),
-             "object: 'size', 'x_axis' and 'y_axis' are for a box");
-    obj.radius = r.number(r.require(on, "radius", "hand_grasp object"), "object radius (m)");
-    if (obj.radius <= 0) c.fail(on["radius"], "object radius: expected > 0");
-  }
-  obj.mass = r.number(r.require(on, "mass", "hand_grasp object"), "object mass (kg)");
-  if (obj.mass < 0) c.fail(on["mass"], "object mass: expected >= 0");
-  obj.position = r.vector(r.require(on, "position", "hand_grasp object"), "object position (m)", 3, false, false);
+  return hand;
+}
+
+/// A box's size and orientation: its x and y axes in the world (y is made orthogonal to x; z = x × y).
+void read_box(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
+  const YamlReader& r = c.reader();
+  for (const char* k : {"radius", "length", "axis"})
+    if (on[k]) c.fail(on[k], fmt::format("object: a box takes 'size' (and 'x_axis', 'y_axis'), not '{}'", k));
+  const Vec3 size = r.vector(r.require(on, "size", "hand_grasp object"), "box size [x, y, z] (m)", 3, false, false);
+  if (size.minCoeff() <= 0) c.fail(on["size"], fmt::format("box size: expected three lengths > 0, got [{}, {}, {}]",
+                                                           size.x(), size.y(), size.z()));
+  obj.half_size = size / 2;
+  const Vec3 ex = on["x_axis"] ? Vec3(r.vector(on["x_axis"], "box x_axis", 3, false, false)) : Vec3::UnitX();
+  Vec3 ey = on["y_axis"] ? Vec3(r.vector(on["y_axis"], "box y_axis", 3, false, false)) : Vec3::UnitY();
+  if (ex.norm() < 1e-9) c.fail(on["x_axis"], "box x_axis: expected a non-zero vector");
+  const Vec3 ux = ex.normalized();
+  ey -= ux * ux.dot(ey);
+  if (ey.norm() < 1e-6) c.fail(on["y_axis"] ? on["y_axis"] : on, "box y_axis: expected a vector not parallel to x_axis");
+  obj.rotation.col(0) = ux;
+  obj.rotation.col(1) = ey.normalized();
+  obj.rotation.col(2) = ux.cross(obj.rotation.col(1));
+  obj.radius = obj.half_size.maxCoeff();  // only a scale (torque_scale) for a box
+}
+
+/// The radius of a sphere or a cylinder, which take none of a box's keys.
+void read_radius(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
+  const YamlReader& r = c.reader();
+  if (on["size"] || on["x_axis"] || on["y_axis"])
+    c.fail(on["size"] ? on["size"] : (on["x_axis"] ? on["x_axis"] : on["y_axis"]),
+           "object: 'size', 'x_axis' and 'y_axis' are for a box");
+  obj.radius = r.number(r.require(on, "radius", "hand_grasp object"), "object radius (m)");
+  if (obj.radius <= 0) c.fail(on["radius"], "object radius: expected > 0");
+}
+
+/// A cylinder's length and axis (the z column of its rotation; default y); a sphere takes neither.
+void read_length_and_axis(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
+  const YamlReader& r = c.reader();
   if (obj.shape == GraspObject::Shape::Cylinder) {
     obj.length = r.number(r.require(on, "length", "hand_grasp object"), "object length (m)");
     if (obj.length <= 0) c.fail(on["length"], "object length: expected > 0");
@@ -550,10 +608,41 @@ void hand_grasp_term(const TermContext& c) {
   } else if (obj.shape == GraspObject::Shape::Sphere && (on["length"] || on["axis"])) {
     c.fail(on, "object: a sphere takes no 'length' or 'axis'");
   }
-  // the contacts: names, or {contact: name, face: +x|-x|+y|-y|+z|-z} (a box needs the face of each)
+}
+
+/// `object`: its shape and size, mass, position and orientation.
+GraspObject read_grasp_object(const TermContext& c, const YAML::Node& p) {
+  const YamlReader& r = c.reader();
+  const YAML::Node on = c.require(p, "object");
+  r.allow_keys(on, {"shape", "radius", "length", "size", "mass", "position", "axis", "x_axis", "y_axis"},
+               "hand_grasp object");
+  GraspObject obj;
+  const std::string shape = r.str(r.require(on, "shape", "hand_grasp object"), "object shape");
+  if (shape == "sphere") obj.shape = GraspObject::Shape::Sphere;
+  else if (shape == "cylinder") obj.shape = GraspObject::Shape::Cylinder;
+  else if (shape == "box") obj.shape = GraspObject::Shape::Box;
+  else c.fail(on["shape"], fmt::format("object shape: expected sphere, cylinder or box, got '{}'", shape));
+  if (obj.shape == GraspObject::Shape::Box) read_box(c, on, obj);
+  else read_radius(c, on, obj);
+  obj.mass = r.number(r.require(on, "mass", "hand_grasp object"), "object mass (kg)");
+  if (obj.mass < 0) c.fail(on["mass"], "object mass: expected >= 0");
+  obj.position = r.vector(r.require(on, "position", "hand_grasp object"), "object position (m)", 3, false, false);
+  read_length_and_axis(c, on, obj);
+  return obj;
+}
+
+/// The grasp's hand contacts and, per contact, its box face (−1 on a sphere or cylinder).
+struct GraspContacts {
+  std::vector<int> contacts, faces;
+};
+
+/// `contacts`: names, or {contact: name, face: +x|-x|+y|-y|+z|-z} (a box needs the face of each); each
+/// contact once, at least one.
+GraspContacts read_grasp_contacts(const TermContext& c, const YAML::Node& p, const HandModel& hand, bool box) {
+  const YamlReader& r = c.reader();
   const YAML::Node cn = c.require(p, "contacts");
   if (!cn.IsSequence()) c.fail(cn, "contacts: expected a list of hand contact names (or {contact, face} for a box)");
-  std::vector<int> contacts, faces;
+  GraspContacts gc;
   for (const YAML::Node& item : cn) {
     std::string name;
     int face = -1;
@@ -572,66 +661,86 @@ void hand_grasp_term(const TermContext& c) {
     if (box && face < 0)
       c.fail(item, fmt::format("contacts: '{}' on a box needs its face: {{contact: {}, face: +x}} (+x, -x, +y, -y, +z, -z)",
                                name, name));
-    const int k = hand->contact_index(name);
+    const int k = hand.contact_index(name);
     if (k < 0) c.fail(item, fmt::format("contacts: unknown hand contact '{}'", name));
-    for (int e : contacts)
+    for (int e : gc.contacts)
       if (e == k) c.fail(item, fmt::format("contacts: '{}' listed twice", name));
-    contacts.push_back(k);
-    faces.push_back(face);
+    gc.contacts.push_back(k);
+    gc.faces.push_back(face);
   }
-  if (contacts.empty()) c.fail(cn, "contacts: expected at least one hand contact point");
-  const double mu = p["friction"] ? r.number(p["friction"], "friction") : 0.5;
-  if (mu <= 0) c.fail(p["friction"], "friction: expected mu > 0");
-  const double angle = p["max_normal_angle"] ? r.number(p["max_normal_angle"], "max_normal_angle (deg)") : 30.0;
-  if (angle <= 0 || angle >= 90) c.fail(p["max_normal_angle"], "max_normal_angle: expected degrees in (0, 90)");
-  const double fmin = p["min_normal_force"] ? r.number(p["min_normal_force"], "min_normal_force (N)") : 0.0;
-  Eigen::Matrix<double, 6, 1> task = Eigen::Matrix<double, 6, 1>::Zero();
-  if (p["task_wrench"]) task = r.vector(p["task_wrench"], "task_wrench [fx, fy, fz, mx, my, mz]", 6, false, false);
-  const std::string objective = p["objective"] ? r.str(p["objective"], "objective") : std::string("squares");
-  if (objective != "squares" && objective != "minmax")
-    c.fail(p["objective"], fmt::format("objective: expected squares or minmax, got '{}'", objective));
-  const bool clearance = p["clearance"] ? r.boolean(p["clearance"], "clearance") : true;
-  const double w = c.weight();
-  const PhasePoint at = c.point(ph, c.where(Where{Where::Kind::Start}));
-  if (!ph.body_state || at.node < 0) c.fail(c.node(), "hand_grasp needs a from_model B-spline phase and a node (e.g. where: start)");
+  if (gc.contacts.empty()) c.fail(cn, "contacts: expected at least one hand contact point");
+  return gc;
+}
 
-  ocp::OcpProblem& prob = c.problem();
-  const ocp::Input q_in = prob.channel_at(ph.id, 0, at.node);
-  auto setup = std::make_shared<GraspSetup>();
-  setup->hand = hand;
-  setup->object = obj;
-  setup->contacts = contacts;
-  setup->faces = faces;
-  setup->term_name = c.name();
-  setup->friction = mu;
-  setup->task_wrench = task;
-  setup->phase = ph.id.index;
-  setup->node = at.node;
-  setup->objective = objective;
-  const Vec3 g = model.gravity.head<3>();
-  const double share = obj.mass * g.norm() / static_cast<double>(contacts.size());
-  std::vector<ocp::Input> all_in{q_in};
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    const int k = contacts[i];
+/// The grasp's remaining parameters, with their defaults (docs/hand.md).
+struct GraspParameters {
+  double friction = 0.5, max_normal_angle = 30.0, min_normal_force = 0.0;  // μ, degrees, N
+  Eigen::Matrix<double, 6, 1> task_wrench = Eigen::Matrix<double, 6, 1>::Zero();
+  std::string objective = "squares";
+  bool clearance = true;
+};
+
+/// friction, max_normal_angle, min_normal_force, task_wrench, objective and clearance, each checked.
+GraspParameters read_grasp_parameters(const TermContext& c, const YAML::Node& p) {
+  const YamlReader& r = c.reader();
+  GraspParameters gp;
+  gp.friction = p["friction"] ? r.number(p["friction"], "friction") : 0.5;
+  if (gp.friction <= 0) c.fail(p["friction"], "friction: expected mu > 0");
+  gp.max_normal_angle = p["max_normal_angle"] ? r.number(p["max_normal_angle"], "max_normal_angle (deg)") : 30.0;
+  if (gp.max_normal_angle <= 0 || gp.max_normal_angle >= 90) c.fail(p["max_normal_angle"], "max_normal_angle: expected degrees in (0, 90)");
+  gp.min_normal_force = p["min_normal_force"] ? r.number(p["min_normal_force"], "min_normal_force (N)") : 0.0;
+  if (p["task_wrench"]) gp.task_wrench = r.vector(p["task_wrench"], "task_wrench [fx, fy, fz, mx, my, mz]", 6, false, false);
+  gp.objective = p["objective"] ? r.str(p["objective"], "objective") : std::string("squares");
+  if (gp.objective != "squares" && gp.objective != "minmax")
+    c.fail(p["objective"], fmt::format("objective: expected squares or minmax, got '{}'", gp.objective));
+  gp.clearance = p["clearance"] ? r.boolean(p["clearance"], "clearance") : true;
+  return gp;
+}
+
+/// Where the grasp's terms go: the problem, the phase and node, and the posture q there.
+struct GraspSite {
+  ocp::OcpProblem& problem;
+  int phase, node;
+  ocp::Input q;
+};
+
+/// Per contact: its force F_c (a variable in the world frame, started as an equal share of the weight)
+/// and the GraspContactTerm — on the surface, normals opposed within max_normal_angle, inside the
+/// friction cone with f_n ≥ min_normal_force, within the surface's extent. Returns the inputs
+/// [q; F_1; …; F_C] of the terms over all contacts.
+std::vector<ocp::Input> add_contact_constraints(const std::string& term, const GraspSite& at, const HandPtr& hand,
+                                                const GraspObject& obj, const GraspContacts& gc,
+                                                const GraspParameters& gp, const Vec3& g, GraspSetup& setup) {
+  ocp::OcpProblem& prob = at.problem;
+  const double share = obj.mass * g.norm() / static_cast<double>(gc.contacts.size());
+  std::vector<ocp::Input> all_in{at.q};
+  for (size_t i = 0; i < gc.contacts.size(); ++i) {
+    const int k = gc.contacts[i];
     const std::string nm = hand->contacts()[k].name;
     // start each force as an equal share of the weight, pushing upward-ish (the solver reorients it)
     const VecX guess = -share * g.normalized();
-    const ocp::VariableId F = prob.add_variable(fmt::format("{}.F_{}", c.name(), nm), 3, VecX::Constant(3, -kInf),
+    const ocp::VariableId F = prob.add_variable(fmt::format("{}.F_{}", term, nm), 3, VecX::Constant(3, -kInf),
                                                 VecX::Constant(3, kInf), guess);
-    setup->forces.push_back(F);
+    setup.forces.push_back(F);
     all_in.push_back(prob.variable(F));
-    auto term = std::make_shared<GraspContactTerm>(hand, k, obj, mu, 1e-4, faces[i]);
-    const int m = term->num_outputs();
+    auto contact = std::make_shared<GraspContactTerm>(hand, k, obj, gp.friction, 1e-4, gc.faces[i]);
+    const int m = contact->num_outputs();
     VecX lo(m), hi(m);
-    lo.head<4>() << 0.0, -1.0, 0.0, fmin;
-    hi.head<4>() << 0.0, -std::cos(angle * M_PI / 180.0), kInf, kInf;
-    for (int e = 0; e < obj.num_extents(); ++e) lo[4 + e] = -obj.extent_limit(faces[i], e), hi[4 + e] = -lo[4 + e];
-    prob.add_constraint(fmt::format("{}: contact {}", c.name(), nm), term, {q_in, prob.variable(F)}, lo, hi, ph.id.index,
+    lo.head<4>() << 0.0, -1.0, 0.0, gp.min_normal_force;
+    hi.head<4>() << 0.0, -std::cos(gp.max_normal_angle * M_PI / 180.0), kInf, kInf;
+    for (int e = 0; e < obj.num_extents(); ++e) lo[4 + e] = -obj.extent_limit(gc.faces[i], e), hi[4 + e] = -lo[4 + e];
+    prob.add_constraint(fmt::format("{}: contact {}", term, nm), contact, {at.q, prob.variable(F)}, lo, hi, at.phase,
                         at.node);
   }
-  prob.add_constraint(fmt::format("{}: object equilibrium", c.name()),
-                      std::make_shared<ObjectEquilibriumTerm>(hand, contacts, obj, g, task), all_in,
-                      VecX::Zero(6), VecX::Zero(6), ph.id.index, at.node);
+  return all_in;
+}
+
+/// The joint torques τ = Σ_c J_cᵀ F_c (Eq. 11) within every joint's limits, and the paper's injury
+/// indicator τ_i/τ_max,i as the cost: Σ_i (τ_i/τ_max,i)² or, by the epigraph, max_i |τ_i|/τ_max,i.
+void add_torque_limits_and_cost(const TermContext& c, const GraspSite& at, const Model& model, const HandPtr& hand,
+                                const std::vector<int>& contacts, const std::vector<ocp::Input>& all_in,
+                                const std::string& objective, double w) {
+  ocp::OcpProblem& prob = at.problem;
   auto tau = std::make_shared<HandTorqueTerm>(hand, contacts);
   VecX tmin(model.nq), tmax(model.nq), wsq(model.nq), wp(model.nq), wm(model.nq);
   for (int j = 0; j < model.nq; ++j) {
@@ -645,27 +754,70 @@ void hand_grasp_term(const TermContext& c) {
     wp[j] = 1.0 / jt.tau_max;
     wm[j] = 1.0 / -jt.tau_min;
   }
-  prob.add_constraint(fmt::format("{}: torque limits", c.name()), tau, all_in, tmin, tmax, ph.id.index, at.node);
+  prob.add_constraint(fmt::format("{}: torque limits", c.name()), tau, all_in, tmin, tmax, at.phase, at.node);
   if (objective == "squares") {
     prob.add_cost(fmt::format("{}: sum (tau/tau_max)^2", c.name()), std::make_shared<ocp::SumOfSquaresTerm>(tau, wsq),
-                  all_in, w, -1, ph.id.index, at.node);
+                  all_in, w, -1, at.phase, at.node);
   } else {
     prob.add_minmax_epigraph(fmt::format("{}: max tau/tau_max", c.name()),
-                             {{c.name(), tau, all_in, ph.id.index, at.node}}, wp, w, 1.0, wm);
+                             {{c.name(), tau, all_in, at.phase, at.node}}, wp, w, 1.0, wm);
   }
-  if (clearance) {
-    std::vector<ClearanceTerm::Point> pts;
-    for (int k = 0; k < hand->num_contacts(); ++k)
-      if (std::find(contacts.begin(), contacts.end(), k) == contacts.end())
-        pts.push_back({hand->contacts()[k].joint, hand->contacts()[k].local, hand->contacts()[k].name});
-    for (const NamedPoint& np : hand->model().points)
-      if (np.kind == "marker" && np.name.size() > 4 && np.name.substr(np.name.size() - 4) == "_tip")
-        pts.push_back({np.joint, np.position, np.name});
-    if (!pts.empty())
-      prob.add_constraint(fmt::format("{}: no penetration", c.name()), std::make_shared<ClearanceTerm>(hand, pts, obj),
-                          {q_in}, VecX::Zero(static_cast<int>(pts.size())),
-                          VecX::Constant(static_cast<int>(pts.size()), kInf), ph.id.index, at.node);
-  }
+}
+
+/// No penetration (φ ≥ 0): the hand's contacts outside the grasp and its fingertip markers (`*_tip`).
+void add_clearance(const std::string& term, const GraspSite& at, const HandPtr& hand, const GraspObject& obj,
+                   const std::vector<int>& contacts) {
+  std::vector<ClearanceTerm::Point> pts;
+  for (int k = 0; k < hand->num_contacts(); ++k)
+    if (std::find(contacts.begin(), contacts.end(), k) == contacts.end())
+      pts.push_back({hand->contacts()[k].joint, hand->contacts()[k].local, hand->contacts()[k].name});
+  for (const NamedPoint& np : hand->model().points)
+    if (np.kind == "marker" && np.name.size() > 4 && np.name.substr(np.name.size() - 4) == "_tip")
+      pts.push_back({np.joint, np.position, np.name});
+  if (!pts.empty())
+    at.problem.add_constraint(fmt::format("{}: no penetration", term), std::make_shared<ClearanceTerm>(hand, pts, obj),
+                              {at.q}, VecX::Zero(static_cast<int>(pts.size())),
+                              VecX::Constant(static_cast<int>(pts.size()), kInf), at.phase, at.node);
+}
+
+}  // namespace
+
+/// The `hand_grasp` term: see docs/hand.md ("Grasp problems"). Reads the hand, the object, the contacts
+/// and the parameters, then adds the forces, the contact constraints, the object's equilibrium, the
+/// torque limits and cost and the clearance at one node, and attaches the GraspSetup for the report.
+void hand_grasp_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"hand", "object", "contacts", "friction", "max_normal_angle", "task_wrench",
+                                     "objective", "clearance", "min_normal_force"});
+  const Model& model = c.require_model();
+  const PhaseInfo& ph = c.phase();
+  const HandPtr hand = load_grasp_hand(c, p, model);
+  const GraspObject obj = read_grasp_object(c, p);
+  const GraspContacts gc = read_grasp_contacts(c, p, *hand, obj.shape == GraspObject::Shape::Box);
+  const GraspParameters gp = read_grasp_parameters(c, p);
+  const double w = c.weight();
+  const PhasePoint point = c.point(ph, c.where(Where{Where::Kind::Start}));
+  if (!ph.body_state || point.node < 0) c.fail(c.node(), "hand_grasp needs a from_model B-spline phase and a node (e.g. where: start)");
+
+  ocp::OcpProblem& prob = c.problem();
+  const GraspSite at{prob, ph.id.index, point.node, prob.channel_at(ph.id, 0, point.node)};
+  auto setup = std::make_shared<GraspSetup>();
+  setup->hand = hand;
+  setup->object = obj;
+  setup->contacts = gc.contacts;
+  setup->faces = gc.faces;
+  setup->term_name = c.name();
+  setup->friction = gp.friction;
+  setup->task_wrench = gp.task_wrench;
+  setup->phase = ph.id.index;
+  setup->node = point.node;
+  setup->objective = gp.objective;
+  const Vec3 g = model.gravity.head<3>();
+  const std::vector<ocp::Input> all_in = add_contact_constraints(c.name(), at, hand, obj, gc, gp, g, *setup);
+  prob.add_constraint(fmt::format("{}: object equilibrium", c.name()),
+                      std::make_shared<ObjectEquilibriumTerm>(hand, gc.contacts, obj, g, gp.task_wrench), all_in,
+                      VecX::Zero(6), VecX::Zero(6), at.phase, at.node);
+  add_torque_limits_and_cost(c, at, model, hand, gc.contacts, all_in, gp.objective, w);
+  if (gp.clearance) add_clearance(c.name(), at, hand, obj, gc.contacts);
   c.attach<GraspSetup>(setup);
 }
 

@@ -90,9 +90,9 @@ struct StageSpline {
 /// Why both must be exact: with prescribed forces a loaded foot is an inverted pendulum about its
 /// ankle axes with a time constant of a few milliseconds (inertia ~0.002 kg m² against ~700 N acting
 /// ~7 cm below the axis), so the open-loop replay amplifies a mismatch by ~e⁹ over a 54 ms node
-/// interval (measured: τ linear between the 10× samples with F = F_lin gave 4.9 rad, τ exact with
+/// interval (measured: τ linear between the 10× samples with F = F_lin gives 4.9 rad, τ exact with
 /// F = F_lin as much; balanced forces: 1e-7 rad where nothing stays unbalanced, 0.1 rad where
-/// 1 N m did). The transcription keeps such forces available with its force samples, the margins
+/// 1 N m does). The transcription keeps such forces available with its force samples, the margins
 /// of WalkingStageSpec::min_normal_force and a heel rocker that ends before the other foot's
 /// toe-off (GaitParameters::heel_rocker).
 ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& tr, int spi,
@@ -336,7 +336,7 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
   s.name = name;
   // Continuation from a standing guess: first the kinematic problem (the smoothest motion meeting
   // the foot constraints), then the requested mode from its motion. Measured: from the standing
-  // guess itself neither dynamic mode converged in 500 iterations; from the kinematic motion both
+  // guess itself neither dynamic mode converges in 500 iterations; from the kinematic motion both
   // take 30-50.
   std::vector<WalkingMode> chain;
   if (spec.initial_control_points.size() == 0) chain.push_back(WalkingMode::Kinematic);
@@ -350,7 +350,7 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
     if (!options.quiet) std::fprintf(stderr, "%s stage, %s:\n", name.c_str(), mode_name(m));
     WalkingStageProblem sp = build_walking_stage(model, warm);
     // the kinematic warm start with the exact Hessian whatever the caller's choice, so that an
-    // L-BFGS solve is compared from the same start (with L-BFGS the warm start itself did not
+    // L-BFGS solve is compared from the same start (with L-BFGS the warm start itself does not
     // converge in 500 iterations)
     solvers::SolverOptions warm_options = options;
     if (m == WalkingMode::Kinematic) warm_options.hessian = solvers::HessianMode::Exact;
@@ -438,6 +438,247 @@ WalkComposition compose_walk(double D, double L) {
       D, L, std::floor(1000.0 * below) / 1000.0, std::ceil(1000.0 * above) / 1000.0, suggestion));
 }
 
+namespace {
+
+/// A stage's transcription from its own file (the normal stage's when it has none) with the normal
+/// stage's gait, mode and torque model: the stages of one walk share them.
+WalkingStageSpec stage_spec(const WalkRequest& req, const std::optional<WalkingStageSpec>& own) {
+  WalkingStageSpec s = own ? *own : req.normal;
+  s.gait = req.normal.gait;
+  s.mode = req.normal.mode;
+  s.normalize_torques = req.normal.normalize_torques;
+  s.passive_torques = req.normal.passive_torques;
+  return s;
+}
+
+/// Step 1: the normal stride (right heel strike at x = 0 ... at 2L), solved once; the walk repeats it.
+SolvedStage solve_normal_stride(const Model& model, const WalkRequest& req) {
+  WalkingStageSpec normal = req.normal;
+  normal.stage = WalkingStage::Normal;
+  normal.start_x = 0.0;
+  return solve_walking_stage(model, "normal", normal, req.solver);
+}
+
+/// [q; q̇] of the normal stride at τ (0: its start, 1: its end) with pelvis_tx moved by `shift`: the
+/// state the initial stage ends in or the final stage starts from, so that the junctions are continuous
+/// (Eq. 7).
+VecX stride_boundary_state(const SolvedStage& normal, double tau, int n, int tx, double shift) {
+  VecX q(n), qd(n), qdd(n);
+  state_at(normal.stage, normal.result.x, tau, tx, 0.0, q, qd, qdd);
+  VecX state(2 * n);
+  state << q, qd;
+  state[tx] += shift;
+  return state;
+}
+
+/// Step 2: the initial stage, from standing at 0 to the normal stride's start with the right heel at
+/// s₁ + L (its end state `boundary`).
+WalkingStageSpec initial_stage_spec(const WalkRequest& req, double first_step, VecX boundary) {
+  WalkingStageSpec initial = stage_spec(req, req.initial);
+  initial.stage = WalkingStage::Initial;
+  initial.start_x = 0.0;
+  initial.first_step = first_step;
+  initial.initial_control_points = VecX();
+  initial.boundary_state = std::move(boundary);
+  return initial;
+}
+
+/// Step 3: the final stage, from the last stride's end (right heel at x_final, its start state
+/// `boundary`) to standing at x_final.
+WalkingStageSpec final_stage_spec(const WalkRequest& req, double x_final, VecX boundary) {
+  WalkingStageSpec fin = stage_spec(req, req.final);
+  fin.stage = WalkingStage::Final;
+  fin.start_x = x_final;
+  fin.initial_control_points = VecX();
+  fin.boundary_state = std::move(boundary);
+  return fin;
+}
+
+/// The final stage's result from the child process, when it delivers one that reads back (its
+/// problem is then rebuilt here, up to its initial guess); the child's progress lines follow this
+/// process's. False when the child failed in any way (the job then says how).
+bool take_final_stage_from_child(ForkedJob& job, const Model& model, const WalkingStageSpec& fin,
+                                 const solvers::SolverOptions& final_options, SolvedStage& sf) {
+  bool in_child = false;
+  // the child's two solves are bounded by the wall-time limit each (solver.hpp): past twice that
+  // and a minute, it is taken to hang, killed, and the stage solved here
+  std::optional<std::string> bytes = job.wait(2.0 * final_options.max_wall_time + 60.0);
+  if (bytes) {
+    try {
+      sf.name = "final";
+      sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
+      read_stage_result(*bytes, sf);
+      in_child = true;
+    } catch (const std::exception& e) {
+      bytes.reset();
+      job.set_failure(std::string("its result could not be read: ") + e.what());
+    }
+  }
+  if (bytes && !final_options.quiet)
+    std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
+  std::fputs(job.captured_stderr().c_str(), stderr);
+  return in_child;
+}
+
+/// Steps 2 and 3 depend on the normal stride only: the final stage is solved in a child process while
+/// this one solves the initial stage (forked_job.hpp says why not a thread). Should the child fail in
+/// any way, the final stage is solved here, which reproduces a genuine error where it is reported.
+/// Returns whether the final stage's result came from the child.
+bool solve_initial_and_final_stages(const Model& model, const WalkRequest& req, const WalkingStageSpec& initial,
+                                    const WalkingStageSpec& fin, SolvedStage& si, SolvedStage& sf) {
+  const solvers::SolverOptions& final_options = req.final_solver.value_or(req.solver);
+  std::optional<ForkedJob> final_job;
+  if (req.parallel_stages)
+    final_job.emplace([&] { return stage_result_bytes(solve_walking_stage(model, "final", fin, final_options)); });
+  si = solve_walking_stage(model, "initial", initial, req.initial_solver.value_or(req.solver));
+  const bool in_child = final_job && take_final_stage_from_child(*final_job, model, fin, final_options, sf);
+  if (!in_child) {
+    if (final_job)
+      std::fprintf(stderr, "final stage: %s; solving it in this process\n", final_job->failure().c_str());
+    sf = solve_walking_stage(model, "final", fin, final_options);
+  }
+  return in_child;
+}
+
+/// Step 4: the composed motion — initial stage, n × normal stride (shifted by 2L each), final stage —
+/// sampled into `tr`. Returns the stages in order, as the samples and the replay read them (they
+/// point into si, sn and sf).
+std::vector<StageSpline> compose_stages(const Model& model, const WalkRequest& req, const SolvedStage& si,
+                                        const SolvedStage& sn, const SolvedStage& sf, int nrep, double x_normal,
+                                        WalkingTrajectory& tr) {
+  const GaitParameters& g = req.normal.gait;
+  const double L = g.step_length;
+  tr.model = &model;
+  tr.mode = req.normal.mode == WalkingMode::Seed ? "seed" : "contact";
+  tr.step_length = L;
+  tr.speed = g.speed;
+  const int spi = req.samples_per_interval;
+  std::vector<StageSpline> splines;
+  double t = 0.0;
+  auto compose = [&](const SolvedStage& s, double shift) {
+    append_stage_samples(model, s.stage, s.result.x, shift, t, static_cast<int>(splines.size()), spi, tr);
+    splines.push_back({&s.stage, &s.result.x, shift, t});
+    t += s.stage.duration;
+  };
+  compose(si, 0.0);
+  for (int r = 0; r < nrep; ++r) compose(sn, x_normal + 2 * L * r);
+  compose(sf, 0.0);
+  return splines;
+}
+
+/// A new worst value of a between-node check, and at which point and when it happened.
+void record_worst(double value, double& worst, std::string& where, const std::string& point, double t,
+                  const char* note = "") {
+  if (value <= worst) return;
+  worst = value;
+  where = fmt::format("{} at t = {:.3f} s{}", point, t, note);
+}
+
+/// The joint limits (Eq. 2) of the actuated joints at one sample between the nodes.
+void check_joint_limits(const Model& model, const VecX& q, WalkVerification& v) {
+  for (int j = 0; j < model.nq; ++j) {
+    const Joint& jt = model.joints[j];
+    if (!jt.actuated) continue;
+    v.max_joint_limit_violation = std::max({v.max_joint_limit_violation, jt.q_min - q[j], q[j] - jt.q_max});
+  }
+}
+
+/// Where each contact point touched down (its anchor) and its contact flag at the previous
+/// sample: the stance slip is measured from the anchor.
+struct ContactAnchors {
+  std::vector<Vec3> anchor;
+  std::vector<bool> in_contact;
+};
+
+/// The contact points at sample i (kinematics in d) against the floor (Eq. 3): penetration, and for the
+/// points scheduled in contact (Eq. 4, 5) their slip from the anchor and their lift off the floor.
+/// Returns the support polygon's points (the ZMP check's).
+std::vector<Eigen::Vector2d> check_contact_points(const Model& model, const WalkingTrajectory& tr, int i,
+                                                  const Data& d, ContactAnchors& anchors, WalkVerification& v) {
+  std::vector<Eigen::Vector2d> support;
+  for (size_t c = 0; c < tr.contact_points.size(); ++c) {
+    const NamedPoint& pt = model.points[tr.contact_points[c]];
+    const Vec3 w = point_position(d, pt.joint, pt.position);
+    // flexed toes (forefoot rocker) are not checked against the floor: they lie flat on it at their
+    // touch-down position (their anchor), which is the support they give
+    const bool flexed = tr.toe_flexed(i, c) > 0.5;
+    const bool contact = tr.in_contact(i, c) > 0.5;
+    const double t = tr.time[i];
+    if (!flexed) record_worst(-w.z(), v.max_penetration, v.penetration_worst, pt.name, t, contact ? " (in contact)" : "");
+    if (contact && !flexed) {
+      if (anchors.in_contact[c])
+        record_worst((w - anchors.anchor[c]).head<2>().norm(), v.max_stance_slip, v.stance_slip_worst, pt.name, t);
+      record_worst(w.z(), v.max_contact_lift, v.contact_lift_worst, pt.name, t);
+    }
+    if (contact && !anchors.in_contact[c]) anchors.anchor[c] = w;
+    anchors.in_contact[c] = contact;
+    if (contact) support.emplace_back(flexed ? anchors.anchor[c].x() : w.x(), flexed ? anchors.anchor[c].y() : w.y());
+  }
+  return support;
+}
+
+/// Seed mode: the ZMP (Eq. 6) at sample i inside the support polygon of the points in contact; the
+/// worst names the vertical ground force there.
+void check_zmp(const Model& model, const WalkingTrajectory& tr, int i, const VecX& q,
+               const std::vector<Eigen::Vector2d>& support, Data& d, WalkVerification& v) {
+  MatX H;
+  VecX c;
+  ocp::convex_hull_halfplanes(support, H, c);
+  const VecX outside = H * tr.zmp.row(i).transpose() - c;
+  if (outside.maxCoeff() > v.max_zmp_outside) {
+    v.max_zmp_outside = outside.maxCoeff();
+    inverse_dynamics(model, d, q, VecX(tr.qd.row(i).transpose()), VecX(tr.qdd.row(i).transpose()));
+    v.zmp_worst = fmt::format("t = {:.3f} s, ZMP ({:.3f}, {:.3f}) m, vertical force {:.2f} body weights", tr.time[i],
+                              tr.zmp(i, 0), tr.zmp(i, 1),
+                              zmp_moments(model, d)[2] / (model.total_mass * std::abs(model.gravity[2])));
+  }
+}
+
+/// The checks between the nodes, sample by sample: joint limits, contact points, and the ZMP in seed
+/// mode (where it needs three support points at least).
+void check_samples(const Model& model, const WalkingTrajectory& tr, WalkingMode mode, WalkVerification& v) {
+  Data d(model);
+  const int S = static_cast<int>(tr.time.size());
+  ContactAnchors anchors{std::vector<Vec3>(tr.contact_points.size(), Vec3::Zero()),
+                         std::vector<bool>(tr.contact_points.size(), false)};
+  for (int i = 0; i < S; ++i) {
+    const VecX q = tr.q.row(i).transpose();
+    forward_kinematics(model, d, q);
+    check_joint_limits(model, q, v);
+    const std::vector<Eigen::Vector2d> support = check_contact_points(model, tr, i, d, anchors, v);
+    if (mode == WalkingMode::Seed && support.size() >= 3) check_zmp(model, tr, i, q, support, d, v);
+  }
+}
+
+/// Junctions: the last sample of a stage and the first of the next are the same instant, so q and q̇
+/// must not jump there (Eq. 7).
+void check_junctions(const WalkingTrajectory& tr, WalkVerification& v) {
+  const int S = static_cast<int>(tr.time.size());
+  for (int i = 1; i < S; ++i)
+    if (tr.stage[i] != tr.stage[i - 1]) {
+      v.max_junction_jump_q = std::max(v.max_junction_jump_q, (tr.q.row(i) - tr.q.row(i - 1)).cwiseAbs().maxCoeff());
+      v.max_junction_jump_qd = std::max(v.max_junction_jump_qd, (tr.qd.row(i) - tr.qd.row(i - 1)).cwiseAbs().maxCoeff());
+    }
+}
+
+/// Step 5: verification of the composed motion — the solvers' worst node constraint, the checks between
+/// the nodes and at the junctions, and in contact mode the forward-dynamics replay.
+void verify_walk(const Model& model, const WalkRequest& req, const std::vector<const SolvedStage*>& stages,
+                 const std::vector<StageSpline>& splines, const WalkingTrajectory& tr, WalkVerification& v) {
+  for (const SolvedStage* s : stages)
+    if (s->result.max_violation >= v.max_node_violation) {
+      v.max_node_violation = s->result.max_violation;
+      v.worst_node_constraint = s->name + ": " + s->result.worst_constraint_name;
+    }
+  check_samples(model, tr, req.normal.mode, v);
+  check_junctions(tr, v);
+  if (req.normal.mode == WalkingMode::Contact) {
+    v.replay = replay_node_intervals(model, tr, req.samples_per_interval, splines, req.normal.gait.friction);
+  }
+}
+
+}  // namespace
+
 WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   const GaitParameters& g = req.normal.gait;
   const double L = g.step_length, D = req.distance;
@@ -451,174 +692,20 @@ WalkResult solve_walk(const Model& model, const WalkRequest& req) {
   WalkResult out;
   out.normal_repeats = nrep;
   out.first_step = s1;
-  auto solve_stage = [&](const std::string& name, const WalkingStageSpec& spec, const solvers::SolverOptions& options) {
-    return solve_walking_stage(model, name, spec, options);
-  };
-  // the initial and final stages take their own transcription but the normal stage's gait and mode
-  auto stage_spec = [&](const std::optional<WalkingStageSpec>& own) {
-    WalkingStageSpec s = own ? *own : req.normal;
-    s.gait = req.normal.gait;
-    s.mode = req.normal.mode;
-    s.normalize_torques = req.normal.normalize_torques;
-    s.passive_torques = req.normal.passive_torques;
-    return s;
-  };
-
-  // 1. the normal stride (right heel strike at x = 0 ... at 2L), solved once
-  WalkingStageSpec normal = req.normal;
-  normal.stage = WalkingStage::Normal;
-  normal.start_x = 0.0;
-  SolvedStage sn = solve_stage("normal", normal, req.solver);
-  const auto& pn = *sn.stage.problem;
-  VecX q0(n), qd0(n), qdd0(n), q1(n), qd1(n), qdd1(n);
-  state_at(sn.stage, sn.result.x, 0.0, tx, 0.0, q0, qd0, qdd0);
-  state_at(sn.stage, sn.result.x, 1.0, tx, 0.0, q1, qd1, qdd1);
-  (void)pn;
-
-  // 2. initial: standing at 0 → the normal stride's start with the right heel at s₁ + L
-  WalkingStageSpec initial = stage_spec(req.initial);
-  initial.stage = WalkingStage::Initial;
-  initial.start_x = 0.0;
-  initial.first_step = s1;
-  initial.initial_control_points = VecX();
+  SolvedStage sn = solve_normal_stride(model, req);
+  // in the walk the strides start with the right heel at x_normal = s₁ + L, 2L apart; the initial
+  // stage ends in the first one's start state and the final stage starts from the last one's end state
   const double x_normal = s1 + L;
-  initial.boundary_state.resize(2 * n);
-  initial.boundary_state << q0, qd0;
-  initial.boundary_state[tx] += x_normal;
-
-  // 3. final: from the last stride's end (right heel at x_final) to standing at x_final
+  const WalkingStageSpec initial = initial_stage_spec(req, s1, stride_boundary_state(sn, 0.0, n, tx, x_normal));
   const double x_final = x_normal + 2 * L * nrep;
-  WalkingStageSpec fin = stage_spec(req.final);
-  fin.stage = WalkingStage::Final;
-  fin.start_x = x_final;
-  fin.initial_control_points = VecX();
-  fin.boundary_state.resize(2 * n);
-  fin.boundary_state << q1, qd1;
-  fin.boundary_state[tx] += x_final - 2 * L;
-  const solvers::SolverOptions& final_options = req.final_solver.value_or(req.solver);
-
-  // 2 and 3 depend on the normal stride only: the final stage is solved in a child process while
-  // this one solves the initial stage (forked_job.hpp says why not a thread). Its progress lines
-  // are printed after the initial stage's. Should the child fail in any way, the final stage is
-  // solved here, which reproduces a genuine error where it is reported.
+  const WalkingStageSpec fin = final_stage_spec(req, x_final, stride_boundary_state(sn, 1.0, n, tx, x_final - 2 * L));
   SolvedStage si, sf;
-  std::optional<ForkedJob> final_job;
-  if (req.parallel_stages)
-    final_job.emplace([&] { return stage_result_bytes(solve_stage("final", fin, final_options)); });
-  si = solve_stage("initial", initial, req.initial_solver.value_or(req.solver));
-  if (final_job) {
-    // the child's two solves are bounded by the wall-time limit each (solver.hpp): past twice that
-    // and a minute, it is taken to hang, killed, and the stage solved here
-    std::optional<std::string> bytes = final_job->wait(2.0 * final_options.max_wall_time + 60.0);
-    if (bytes) {
-      try {
-        sf.name = "final";
-        sf.stage = build_walking_stage(model, fin);  // the child's problem, up to its initial guess
-        read_stage_result(*bytes, sf);
-        out.final_stage_in_child = true;
-      } catch (const std::exception& e) {
-        bytes.reset();
-        final_job->set_failure(std::string("its result could not be read: ") + e.what());
-      }
-    }
-    if (bytes && !final_options.quiet)
-      std::fprintf(stderr, "(the final stage was solved alongside, in a child process)\n");
-    std::fputs(final_job->captured_stderr().c_str(), stderr);
-  }
-  if (!out.final_stage_in_child) {
-    if (final_job)
-      std::fprintf(stderr, "final stage: %s; solving it in this process\n", final_job->failure().c_str());
-    sf = solve_stage("final", fin, final_options);
-  }
+  out.final_stage_in_child = solve_initial_and_final_stages(model, req, initial, fin, si, sf);
   sn.shift_x = x_normal;
   sf.shift_x = 0.0;
-
-  // 4. compose: initial, n × normal (shifted by 2L each), final
-  WalkingTrajectory& tr = out.trajectory;
-  tr.model = &model;
-  tr.mode = req.normal.mode == WalkingMode::Seed ? "seed" : "contact";
-  tr.step_length = L;
-  tr.speed = g.speed;
-  const int spi = req.samples_per_interval;
-  // the stages in order, as the samples and the replay read them
-  std::vector<StageSpline> splines;
-  double t = 0.0;
-  auto compose = [&](const SolvedStage& s, double shift) {
-    append_stage_samples(model, s.stage, s.result.x, shift, t, static_cast<int>(splines.size()), spi, tr);
-    splines.push_back({&s.stage, &s.result.x, shift, t});
-    t += s.stage.duration;
-  };
-  compose(si, 0.0);
-  for (int r = 0; r < nrep; ++r) compose(sn, x_normal + 2 * L * r);
-  compose(sf, 0.0);
-
-  // 5. verification
-  WalkVerification& v = out.verification;
-  for (const SolvedStage* s : {&si, &sn, &sf})
-    if (s->result.max_violation >= v.max_node_violation) {
-      v.max_node_violation = s->result.max_violation;
-      v.worst_node_constraint = s->name + ": " + s->result.worst_constraint_name;
-    }
-  Data d(model);
-  const int S = static_cast<int>(tr.time.size());
-  std::vector<Vec3> anchor(tr.contact_points.size(), Vec3::Zero());
-  std::vector<bool> was_in_contact(tr.contact_points.size(), false);
-  for (int i = 0; i < S; ++i) {
-    const VecX q = tr.q.row(i).transpose();
-    forward_kinematics(model, d, q);
-    for (int j = 0; j < n; ++j) {
-      const Joint& jt = model.joints[j];
-      if (!jt.actuated) continue;
-      v.max_joint_limit_violation = std::max({v.max_joint_limit_violation, jt.q_min - q[j], q[j] - jt.q_max});
-    }
-    std::vector<Eigen::Vector2d> support;
-    for (size_t c = 0; c < tr.contact_points.size(); ++c) {
-      const NamedPoint& pt = model.points[tr.contact_points[c]];
-      const Vec3 w = point_position(d, pt.joint, pt.position);
-      // flexed toes (forefoot rocker) are not checked against the floor: they lie flat on it where
-      // the toe was when the foot was flat (their anchor), which is the support they give
-      const bool flexed = tr.toe_flexed(i, c) > 0.5;
-      const bool contact = tr.in_contact(i, c) > 0.5;
-      // a new worst value of a check, and where and when it happened
-      auto record = [&](double value, double& worst, std::string& where, const char* note = "") {
-        if (value <= worst) return;
-        worst = value;
-        where = fmt::format("{} at t = {:.3f} s{}", pt.name, tr.time[i], note);
-      };
-      if (!flexed) record(-w.z(), v.max_penetration, v.penetration_worst, contact ? " (in contact)" : "");
-      if (contact && !flexed) {
-        if (was_in_contact[c]) record((w - anchor[c]).head<2>().norm(), v.max_stance_slip, v.stance_slip_worst);
-        record(w.z(), v.max_contact_lift, v.contact_lift_worst);
-      }
-      if (contact && !was_in_contact[c]) anchor[c] = w;
-      was_in_contact[c] = contact;
-      if (contact) support.emplace_back(flexed ? anchor[c].x() : w.x(), flexed ? anchor[c].y() : w.y());
-    }
-    if (req.normal.mode == WalkingMode::Seed && support.size() >= 3) {
-      MatX H;
-      VecX c;
-      ocp::convex_hull_halfplanes(support, H, c);
-      const VecX outside = H * tr.zmp.row(i).transpose() - c;
-      if (outside.maxCoeff() > v.max_zmp_outside) {
-        v.max_zmp_outside = outside.maxCoeff();
-        inverse_dynamics(model, d, q, VecX(tr.qd.row(i).transpose()), VecX(tr.qdd.row(i).transpose()));
-        v.zmp_worst = fmt::format("t = {:.3f} s, ZMP ({:.3f}, {:.3f}) m, vertical force {:.2f} body weights", tr.time[i],
-                                  tr.zmp(i, 0), tr.zmp(i, 1),
-                                  zmp_moments(model, d)[2] / (model.total_mass * std::abs(model.gravity[2])));
-      }
-    }
-  }
-  // junctions: the last sample of a stage and the first of the next are the same instant
-  for (int i = 1; i < S; ++i)
-    if (tr.stage[i] != tr.stage[i - 1]) {
-      v.max_junction_jump_q = std::max(v.max_junction_jump_q, (tr.q.row(i) - tr.q.row(i - 1)).cwiseAbs().maxCoeff());
-      v.max_junction_jump_qd = std::max(v.max_junction_jump_qd, (tr.qd.row(i) - tr.qd.row(i - 1)).cwiseAbs().maxCoeff());
-    }
-
-  // forward-dynamics replays (contact mode)
-  if (req.normal.mode == WalkingMode::Contact) {
-    v.replay = replay_node_intervals(model, tr, spi, splines, g.friction);
-  }
+  // the motion from the stages' solutions, then its verification
+  const std::vector<StageSpline> splines = compose_stages(model, req, si, sn, sf, nrep, x_normal, out.trajectory);
+  verify_walk(model, req, {&si, &sn, &sf}, splines, out.trajectory, out.verification);
 
   out.success = solvers::succeeded(si.result.status) && solvers::succeeded(sn.result.status) &&
                 solvers::succeeded(sf.result.status);

@@ -15,6 +15,143 @@
 
 namespace predyn {
 
+namespace {
+
+/// `stage`: which of the walk's three stages the file describes (Santos paper, Fig. 2).
+void read_stage_kind(const YamlReader& r, const YAML::Node& root, WalkingStageSpec& s) {
+  const std::string stage = r.str(r.require(root, "stage", "walking stage"), "stage");
+  if (stage == "initial") s.stage = WalkingStage::Initial;
+  else if (stage == "normal") s.stage = WalkingStage::Normal;
+  else if (stage == "final") s.stage = WalkingStage::Final;
+  else r.fail(root["stage"], fmt::format("stage: expected initial, normal or final, got '{}'", stage));
+}
+
+/// `model`: the body model, relative to the stage file's folder.
+void load_stage_model(const YamlReader& r, const YAML::Node& mn, WalkingStageFile& f) {
+  f.model_path = (std::filesystem::path(f.path).parent_path() / r.str(mn, "model")).lexically_normal().string();
+  try {
+    f.model = std::make_unique<Model>(load_model(f.model_path));
+  } catch (const InputError& e) {
+    r.fail(mn, fmt::format("model '{}' could not be loaded: {}", f.model_path, e.what()));
+  }
+}
+
+/// `dynamics`: seed (the paper's formulation, no ground forces) or contact (ground reaction forces).
+void read_dynamics_mode(const YamlReader& r, const YAML::Node& root, WalkingStageSpec& s) {
+  if (!YamlReader::present(root["dynamics"])) return;
+  const std::string m = r.str(root["dynamics"], "dynamics");
+  if (m == "seed") s.mode = WalkingMode::Seed;
+  else if (m == "contact") s.mode = WalkingMode::Contact;
+  else r.fail(root["dynamics"], fmt::format("dynamics: expected seed or contact, got '{}'", m));
+}
+
+/// `upper_body: held`: the legs are every joint on a path from the world to a foot contact point; the
+/// rest (spine, arms, head) is locked at q = 0 and rides on the pelvis as one rigid composite, so the
+/// walk solves for the pelvis and the legs only.
+void hold_upper_body(const YamlReader& r, const YAML::Node& root, const YAML::Node& mn, WalkingStageFile& f) {
+  const Model& full = *f.model;
+  std::vector<bool> leg(full.nq, false);
+  try {
+    const FootPoints feet = foot_points(full);
+    for (const std::vector<int>* side : {&feet.right, &feet.left})
+      for (int point : *side)
+        for (int j = full.points[point].joint; j >= 0; j = full.joints[j].parent) leg[j] = true;
+  } catch (const std::invalid_argument& e) {
+    r.fail(mn, e.what());
+  }
+  std::vector<int> upper;
+  for (int j = 0; j < full.nq; ++j)
+    if (!leg[j]) {
+      if (!(full.joints[j].q_min <= 0.0 && 0.0 <= full.joints[j].q_max))
+        r.fail(root["upper_body"], fmt::format("upper_body: held at q = 0, outside the limits [{}, {}] of joint '{}'",
+                                               full.joints[j].q_min, full.joints[j].q_max, full.joints[j].name));
+      upper.push_back(j);
+    }
+  ReducedModel reduced = lock_joints(full, upper, VecX::Zero(full.nq));
+  reduced.model.name = fmt::format("{} (upper body held: {} joints locked)", full.name, upper.size());
+  f.model = std::make_unique<Model>(std::move(reduced.model));
+}
+
+/// `upper_body`: held (hold_upper_body) or free (the whole model walks).
+void read_upper_body(const YamlReader& r, const YAML::Node& root, const YAML::Node& mn, WalkingStageFile& f) {
+  if (!YamlReader::present(root["upper_body"])) return;
+  const std::string u = r.str(root["upper_body"], "upper_body");
+  if (u != "held" && u != "free")
+    r.fail(root["upper_body"], fmt::format("upper_body: expected held or free, got '{}'", u));
+  if (u == "held") hold_upper_body(r, root, mn, f);
+}
+
+/// node[key], when present, into v: a number in (lo, hi].
+void read_in_range(const YamlReader& r, const YAML::Node& node, const char* key, double& v, double lo, double hi) {
+  if (!YamlReader::present(node[key])) return;
+  v = r.number(node[key], key);
+  if (!(v > lo && v <= hi)) r.fail(node[key], fmt::format("{}: expected a value in ({}, {}], got {}", key, lo, hi, v));
+}
+
+/// `gait`: step length, speed, the phases of the stride, clearance, friction and the initial stage's
+/// first step.
+void read_gait(const YamlReader& r, const YAML::Node& g, WalkingStageSpec& s) {
+  r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction", "first_step"}, "gait");
+  read_in_range(r, g, "step_length", s.gait.step_length, 0.0, 2.0);
+  read_in_range(r, g, "speed", s.gait.speed, 0.0, 5.0);
+  read_in_range(r, g, "double_support", s.gait.double_support, 0.0, 0.45);
+  read_in_range(r, g, "push_off", s.gait.push_off, 0.0, 0.45);
+  read_in_range(r, g, "heel_rocker", s.gait.heel_rocker, 0.0, 0.45);
+  if (YamlReader::present(g["clearance"])) s.gait.clearance = r.number(g["clearance"], "clearance");
+  read_in_range(r, g, "friction", s.gait.friction, 0.0, 5.0);
+  read_in_range(r, g, "first_step", s.first_step, 0.0, 2.0);
+}
+
+/// `transcription`: the B-spline (degree, control points), the nodes and the samples between them, and
+/// contact mode's force samples and margins.
+void read_transcription(const YamlReader& r, const YAML::Node& t, WalkingStageSpec& s) {
+  r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points", "force_points", "min_normal_force", "friction_margin"}, "transcription");
+  if (YamlReader::present(t["force_points"])) s.force_points = r.integer(t["force_points"], "force_points", 0, 20);
+  if (YamlReader::present(t["min_normal_force"])) {
+    s.min_normal_force = r.number(t["min_normal_force"], "min_normal_force");
+    if (!(s.min_normal_force >= 0.0 && s.min_normal_force < 0.25))
+      r.fail(t["min_normal_force"],
+             fmt::format("min_normal_force: expected body weights in [0, 0.25), got {}", s.min_normal_force));
+  }
+  if (YamlReader::present(t["friction_margin"])) {
+    s.friction_margin = r.number(t["friction_margin"], "friction_margin");
+    if (!(s.friction_margin >= 0.0 && s.friction_margin < 1.0))
+      r.fail(t["friction_margin"],
+             fmt::format("friction_margin: expected a fraction of mu in [0, 1), got {}", s.friction_margin));
+  }
+  if (YamlReader::present(t["between_node_points"]))
+    s.between_node_points = r.integer(t["between_node_points"], "between_node_points", 0, 20);
+  if (YamlReader::present(t["zmp_points"])) s.zmp_points = r.integer(t["zmp_points"], "zmp_points", 0, 50);
+  if (YamlReader::present(t["degree"])) s.degree = r.integer(t["degree"], "degree", 1, 5);
+  if (YamlReader::present(t["control_points"]))
+    s.control_points = r.integer(t["control_points"], "control_points", s.degree + 2, 400);
+  if (YamlReader::present(t["nodes"])) s.nodes = r.integer(t["nodes"], "nodes", 3, 2001);
+}
+
+/// c[key] as a cost weight: a finite number >= 0.
+double read_weight(const YamlReader& r, const YAML::Node& c, const char* key) {
+  const double w = r.number(c[key], key);
+  if (!(w >= 0.0 && std::isfinite(w))) r.fail(c[key], fmt::format("{}: expected a finite weight >= 0, got {}", key, w));
+  return w;
+}
+
+/// `cost`: the weights added to the min-max joint torque (Eq. 1) and whether it is normalized by the
+/// torque limits.
+void read_cost(const YamlReader& r, const YAML::Node& c, WalkingStageSpec& s) {
+  r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing", "standing_posture"}, "cost");
+  if (YamlReader::present(c["smoothing"])) s.smoothing = read_weight(r, c, "smoothing");
+  if (YamlReader::present(c["seed_smoothing"])) s.seed_smoothing = read_weight(r, c, "seed_smoothing");
+  if (YamlReader::present(c["standing_posture"])) {
+    s.standing_posture = read_weight(r, c, "standing_posture");
+    if (s.stage == WalkingStage::Normal)
+      r.fail(c["standing_posture"], "standing_posture: the normal stage does not stand (initial and final stages only)");
+  }
+  if (YamlReader::present(c["normalize_by_torque_limits"]))
+    s.normalize_torques = r.boolean(c["normalize_by_torque_limits"], "normalize_by_torque_limits");
+}
+
+}  // namespace
+
 WalkingStageFile load_walking_stage_file(const std::string& path) {
   YamlReader r(path);
   const YAML::Node root = r.parse_file("walking stage file");
@@ -24,111 +161,14 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
   WalkingStageFile f;
   f.path = path;
   WalkingStageSpec& s = f.spec;
-  const std::string stage = r.str(r.require(root, "stage", "walking stage"), "stage");
-  if (stage == "initial") s.stage = WalkingStage::Initial;
-  else if (stage == "normal") s.stage = WalkingStage::Normal;
-  else if (stage == "final") s.stage = WalkingStage::Final;
-  else r.fail(root["stage"], fmt::format("stage: expected initial, normal or final, got '{}'", stage));
+  read_stage_kind(r, root, s);
   const YAML::Node mn = r.require(root, "model", "walking stage");
-  f.model_path = (std::filesystem::path(path).parent_path() / r.str(mn, "model")).lexically_normal().string();
-  try {
-    f.model = std::make_unique<Model>(load_model(f.model_path));
-  } catch (const InputError& e) {
-    r.fail(mn, fmt::format("model '{}' could not be loaded: {}", f.model_path, e.what()));
-  }
-  if (YamlReader::present(root["dynamics"])) {
-    const std::string m = r.str(root["dynamics"], "dynamics");
-    if (m == "seed") s.mode = WalkingMode::Seed;
-    else if (m == "contact") s.mode = WalkingMode::Contact;
-    else r.fail(root["dynamics"], fmt::format("dynamics: expected seed or contact, got '{}'", m));
-  }
-  if (YamlReader::present(root["upper_body"])) {
-    const std::string u = r.str(root["upper_body"], "upper_body");
-    if (u != "held" && u != "free")
-      r.fail(root["upper_body"], fmt::format("upper_body: expected held or free, got '{}'", u));
-    if (u == "held") {
-      // the legs: every joint on a path from the world to a foot contact point; the rest (spine,
-      // arms, head) is locked at q = 0 and rides on the pelvis as one rigid composite
-      const Model& full = *f.model;
-      std::vector<bool> leg(full.nq, false);
-      try {
-        const FootPoints feet = foot_points(full);
-        for (const std::vector<int>* side : {&feet.right, &feet.left})
-          for (int point : *side)
-            for (int j = full.points[point].joint; j >= 0; j = full.joints[j].parent) leg[j] = true;
-      } catch (const std::invalid_argument& e) {
-        r.fail(mn, e.what());
-      }
-      std::vector<int> upper;
-      for (int j = 0; j < full.nq; ++j)
-        if (!leg[j]) {
-          if (!(full.joints[j].q_min <= 0.0 && 0.0 <= full.joints[j].q_max))
-            r.fail(root["upper_body"], fmt::format("upper_body: held at q = 0, outside the limits [{}, {}] of joint '{}'",
-                                                   full.joints[j].q_min, full.joints[j].q_max, full.joints[j].name));
-          upper.push_back(j);
-        }
-      ReducedModel reduced = lock_joints(full, upper, VecX::Zero(full.nq));
-      reduced.model.name = fmt::format("{} (upper body held: {} joints locked)", full.name, upper.size());
-      f.model = std::make_unique<Model>(std::move(reduced.model));
-    }
-  }
-  auto positive = [&](const YAML::Node& node, const char* key, double& v, double lo, double hi) {
-    if (!YamlReader::present(node[key])) return;
-    v = r.number(node[key], key);
-    if (!(v > lo && v <= hi)) r.fail(node[key], fmt::format("{}: expected a value in ({}, {}], got {}", key, lo, hi, v));
-  };
-  if (const YAML::Node g = root["gait"]; YamlReader::present(g)) {
-    r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction", "first_step"}, "gait");
-    positive(g, "step_length", s.gait.step_length, 0.0, 2.0);
-    positive(g, "speed", s.gait.speed, 0.0, 5.0);
-    positive(g, "double_support", s.gait.double_support, 0.0, 0.45);
-    positive(g, "push_off", s.gait.push_off, 0.0, 0.45);
-    positive(g, "heel_rocker", s.gait.heel_rocker, 0.0, 0.45);
-    if (YamlReader::present(g["clearance"])) s.gait.clearance = r.number(g["clearance"], "clearance");
-    positive(g, "friction", s.gait.friction, 0.0, 5.0);
-    positive(g, "first_step", s.first_step, 0.0, 2.0);
-  }
-  if (const YAML::Node t = root["transcription"]; YamlReader::present(t)) {
-    r.allow_keys(t, {"degree", "control_points", "nodes", "between_node_points", "zmp_points", "force_points", "min_normal_force", "friction_margin"}, "transcription");
-    if (YamlReader::present(t["force_points"])) s.force_points = r.integer(t["force_points"], "force_points", 0, 20);
-    if (YamlReader::present(t["min_normal_force"])) {
-      s.min_normal_force = r.number(t["min_normal_force"], "min_normal_force");
-      if (!(s.min_normal_force >= 0.0 && s.min_normal_force < 0.25))
-        r.fail(t["min_normal_force"],
-               fmt::format("min_normal_force: expected body weights in [0, 0.25), got {}", s.min_normal_force));
-    }
-    if (YamlReader::present(t["friction_margin"])) {
-      s.friction_margin = r.number(t["friction_margin"], "friction_margin");
-      if (!(s.friction_margin >= 0.0 && s.friction_margin < 1.0))
-        r.fail(t["friction_margin"],
-               fmt::format("friction_margin: expected a fraction of mu in [0, 1), got {}", s.friction_margin));
-    }
-    if (YamlReader::present(t["between_node_points"]))
-      s.between_node_points = r.integer(t["between_node_points"], "between_node_points", 0, 20);
-    if (YamlReader::present(t["zmp_points"])) s.zmp_points = r.integer(t["zmp_points"], "zmp_points", 0, 50);
-    if (YamlReader::present(t["degree"])) s.degree = r.integer(t["degree"], "degree", 1, 5);
-    if (YamlReader::present(t["control_points"]))
-      s.control_points = r.integer(t["control_points"], "control_points", s.degree + 2, 400);
-    if (YamlReader::present(t["nodes"])) s.nodes = r.integer(t["nodes"], "nodes", 3, 2001);
-  }
-  if (const YAML::Node c = root["cost"]; YamlReader::present(c)) {
-    r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing", "standing_posture"}, "cost");
-    // a cost weight: a finite number >= 0
-    auto weight = [&](const char* key) {
-      const double w = r.number(c[key], key);
-      if (!(w >= 0.0 && std::isfinite(w))) r.fail(c[key], fmt::format("{}: expected a finite weight >= 0, got {}", key, w));
-      return w;
-    };
-    if (YamlReader::present(c["smoothing"])) s.smoothing = weight("smoothing");
-    if (YamlReader::present(c["seed_smoothing"])) s.seed_smoothing = weight("seed_smoothing");
-    if (YamlReader::present(c["standing_posture"])) {
-      s.standing_posture = weight("standing_posture");
-      if (s.stage == WalkingStage::Normal)
-        r.fail(c["standing_posture"], "standing_posture: the normal stage does not stand (initial and final stages only)");
-    }
-    if (YamlReader::present(c["normalize_by_torque_limits"]))
-      s.normalize_torques = r.boolean(c["normalize_by_torque_limits"], "normalize_by_torque_limits");
-  }
+  load_stage_model(r, mn, f);
+  read_dynamics_mode(r, root, s);
+  read_upper_body(r, root, mn, f);
+  if (const YAML::Node g = root["gait"]; YamlReader::present(g)) read_gait(r, g, s);
+  if (const YAML::Node t = root["transcription"]; YamlReader::present(t)) read_transcription(r, t, s);
+  if (const YAML::Node c = root["cost"]; YamlReader::present(c)) read_cost(r, c, s);
   read_solver_options(r, root["solver"], f.solver);
   return f;
 }
