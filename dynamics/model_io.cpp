@@ -49,6 +49,7 @@ Mat3 read_inertia(const YamlReader& r, const YAML::Node& n, const std::string& w
   return I;
 }
 
+/// A joint as read from the file, its parent still a name (node: where to point errors at).
 struct RawJoint {
   Joint joint;
   std::string parent_name;
@@ -56,6 +57,176 @@ struct RawJoint {
   std::vector<NamedPoint> points;
 };
 
+/// The joint's type (revolute or prismatic) and its actuation flag.
+void read_joint_type(const YamlReader& r, const YAML::Node& jn, const std::string& w, Joint& j) {
+  const YAML::Node tn = r.require_key(jn, "type", w);
+  const std::string type = r.str(tn, w + " type");
+  if (type == "revolute") j.type = JointType::Revolute;
+  else if (type == "prismatic") j.type = JointType::Prismatic;
+  else r.fail(tn, fmt::format("{}: type must be 'revolute' or 'prismatic', got '{}'", w, type));
+  if (const auto a = jn["actuated"]) j.actuated = r.boolean(a, w + " actuated");
+}
+
+/// The joint's placement in its parent's frame: the fixed origin transform and the DH parameters.
+void read_joint_placement(const YamlReader& r, const YAML::Node& jn, const std::string& w, Joint& j) {
+  if (const auto o = jn["origin"]) {
+    r.allow_keys(o, {"xyz", "rpy"}, w + " origin");
+    if (const auto x = o["xyz"]) j.origin.topRightCorner<3, 1>() = r.vec<3>(x, w + " origin.xyz");
+    if (const auto a = o["rpy"]) j.origin.topLeftCorner<3, 3>() = rpy_to_matrix(r.vec<3>(a, w + " origin.rpy", true));
+  }
+  if (const auto dh = jn["dh"]) {
+    r.allow_keys(dh, {"a", "alpha", "d", "theta"}, w + " dh");
+    if (dh["a"]) j.a = r.number(dh["a"], w + " dh.a");
+    if (dh["alpha"]) j.alpha = r.angle(dh["alpha"], w + " dh.alpha");
+    if (dh["d"]) j.d = r.number(dh["d"], w + " dh.d");
+    if (dh["theta"]) j.theta = r.angle(dh["theta"], w + " dh.theta");
+  }
+}
+
+/// The joint's limits: position range (required), velocity and torque bounds (optional); angles
+/// of a revolute joint may be given in degrees.
+void read_joint_limits(const YamlReader& r, const YAML::Node& jn, const std::string& w, Joint& j) {
+  const YAML::Node lim = r.require_key(jn, "limits", w);
+  r.allow_keys(lim, {"position", "velocity", "torque"}, w + " limits");
+  const bool rev = j.type == JointType::Revolute;
+  const YAML::Node pos = r.require_key(lim, "position", w + " limits");
+  const Eigen::Vector2d pl = r.vec<2>(pos, w + " limits.position", rev);
+  if (pl[0] > pl[1])
+    r.fail(pos, fmt::format("{}: limits.position lower {} > upper {}", w, pl[0], pl[1]));
+  j.q_min = pl[0];
+  j.q_max = pl[1];
+  if (const auto v = lim["velocity"]) {
+    j.qd_max = rev ? r.angle(v, w + " limits.velocity") : r.number(v, w + " limits.velocity");
+    if (j.qd_max <= 0.0) r.fail(v, fmt::format("{}: limits.velocity must be > 0, got {}", w, j.qd_max));
+  }
+  if (const auto t = lim["torque"]) {
+    const Eigen::Vector2d tl = r.vec<2>(t, w + " limits.torque");
+    if (tl[0] > 0.0 || tl[1] < 0.0 || tl[0] > tl[1])
+      r.fail(t, fmt::format("{}: limits.torque [{}, {}] must satisfy lower <= 0 <= upper", w, tl[0], tl[1]));
+    j.tau_min = tl[0];
+    j.tau_max = tl[1];
+  }
+}
+
+/// The segment the joint carries, if any: mass, centre of mass and inertia tensor.
+void read_joint_segment(const YamlReader& r, const YAML::Node& jn, const std::string& w, Joint& j) {
+  const auto s = jn["segment"];
+  if (!s) return;
+  r.allow_keys(s, {"mass", "com", "inertia", "description"}, w + " segment");
+  const YAML::Node m = r.require_key(s, "mass", w + " segment");
+  j.segment.mass = r.number(m, w + " segment.mass");
+  if (j.segment.mass <= 0.0) r.fail(m, fmt::format("{}: segment.mass must be > 0 kg, got {}", w, j.segment.mass));
+  j.segment.com = r.vec<3>(r.require_key(s, "com", w + " segment"), w + " segment.com");
+  j.segment.inertia = read_inertia(r, r.require_key(s, "inertia", w + " segment"), w + " segment.inertia");
+  j.has_segment = true;
+}
+
+/// The joint's named points (name: [x, y, z] or name: {position, kind}); point names are unique
+/// across the model, `point_names` holds those taken.
+std::vector<NamedPoint> read_joint_points(const YamlReader& r, const YAML::Node& jn, const std::string& w,
+                                          std::set<std::string>& point_names) {
+  std::vector<NamedPoint> points;
+  const auto pts = jn["points"];
+  if (!pts) return points;
+  if (!pts.IsMap()) r.fail(pts, fmt::format("{}: points: expected a mapping name: [x, y, z]", w));
+  for (const auto& kv : pts) {
+    NamedPoint p;
+    p.name = kv.first.as<std::string>();
+    if (!point_names.insert(p.name).second)
+      r.fail(kv.first, fmt::format("{}: duplicate point name '{}'", w, p.name));
+    const std::string pw = fmt::format("point '{}'", p.name);
+    if (kv.second.IsSequence()) {
+      p.position = r.vec<3>(kv.second, pw);
+    } else {
+      r.allow_keys(kv.second, {"position", "kind"}, pw);
+      p.position = r.vec<3>(r.require_key(kv.second, "position", pw), pw + " position");
+      if (kv.second["kind"]) p.kind = r.str(kv.second["kind"], pw + " kind");
+    }
+    points.push_back(p);
+  }
+  return points;
+}
+
+/// One entry of the joints list (`by_name`: the joints read before it, for duplicate names).
+RawJoint read_joint(const YamlReader& r, const YAML::Node& jn, const std::map<std::string, int>& by_name,
+                    std::set<std::string>& point_names) {
+  RawJoint rj;
+  rj.node = jn;
+  Joint& j = rj.joint;
+  r.allow_keys(jn, {"name", "parent", "type", "actuated", "origin", "dh", "limits", "segment", "points", "description"},
+               "joint");
+  j.name = r.str(r.require_key(jn, "name", "joint"), "joint name");
+  const std::string w = fmt::format("joint '{}'", j.name);
+  if (by_name.count(j.name)) r.fail(jn["name"], fmt::format("{}: duplicate joint name", w));
+  rj.parent_name = r.str(r.require_key(jn, "parent", w), w + " parent");
+  read_joint_type(r, jn, w, j);
+  read_joint_placement(r, jn, w, j);
+  read_joint_limits(r, jn, w, j);
+  read_joint_segment(r, jn, w, j);
+  rj.points = read_joint_points(r, jn, w, point_names);
+  return rj;
+}
+
+/// Each joint's parent index in file order (−1: the world); rejects unknown parents and a joint
+/// that is its own parent.
+std::vector<int> resolve_parents(const YamlReader& r, const std::vector<RawJoint>& raw,
+                                 const std::map<std::string, int>& by_name) {
+  const int n = static_cast<int>(raw.size());
+  std::vector<int> parent(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (raw[i].parent_name == "world") continue;
+    const auto it = by_name.find(raw[i].parent_name);
+    if (it == by_name.end())
+      r.fail(raw[i].node["parent"], fmt::format("joint '{}': unknown parent '{}' (expected 'world' or a joint name)",
+                                                raw[i].joint.name, raw[i].parent_name));
+    if (it->second == i) r.fail(raw[i].node["parent"], fmt::format("joint '{}' is its own parent", raw[i].joint.name));
+    parent[i] = it->second;
+  }
+  return parent;
+}
+
+/// The joints in topological order (parents first, otherwise in file order); rejects cycles.
+std::vector<int> parents_first_order(const YamlReader& r, const std::vector<RawJoint>& raw,
+                                     const std::vector<int>& parent) {
+  const int n = static_cast<int>(raw.size());
+  std::vector<int> order, state(n, 0);  // 0 unvisited, 1 on stack, 2 done
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> chain;
+    int k = i;
+    while (k >= 0 && state[k] == 0) {
+      state[k] = 1;
+      chain.push_back(k);
+      k = parent[k];
+    }
+    if (k >= 0 && state[k] == 1)
+      r.fail(raw[k].node["parent"], fmt::format("joint '{}': the parent chain forms a cycle", raw[k].joint.name));
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      state[*it] = 2;
+      order.push_back(*it);
+    }
+  }
+  return order;
+}
+
+/// Appends the joints and their points to the model in `order`, parent indices renumbered to it.
+void add_joints_in_order(const std::vector<RawJoint>& raw, const std::vector<int>& parent,
+                         const std::vector<int>& order, Model& model) {
+  const int n = static_cast<int>(raw.size());
+  std::vector<int> new_index(n);
+  for (int i = 0; i < n; ++i) new_index[order[i]] = i;
+  for (int i = 0; i < n; ++i) {
+    const RawJoint& rj = raw[order[i]];
+    model.joints.push_back(rj.joint);
+    model.joints.back().parent = parent[order[i]] < 0 ? -1 : new_index[parent[order[i]]];
+    for (NamedPoint p : rj.points) {
+      p.joint = i;
+      model.points.push_back(p);
+    }
+  }
+}
+
+/// The model file's document: header keys, then the joints, resolved into a tree in parent-first
+/// order; errors name the file, line and column.
 Model parse(const YAML::Node& root, const YamlReader& r) {
   if (!root || !root.IsMap()) throw InputError(r.file(), 1, 1, "expected a YAML mapping with 'name' and 'joints'");
   r.allow_keys(root, {"name", "description", "gravity", "sources", "joints"}, "model");
@@ -75,127 +246,12 @@ Model parse(const YAML::Node& root, const YamlReader& r) {
   std::map<std::string, int> by_name;
   std::set<std::string> point_names;
   for (const YAML::Node& jn : joints) {
-    RawJoint rj;
-    rj.node = jn;
-    Joint& j = rj.joint;
-    r.allow_keys(jn, {"name", "parent", "type", "actuated", "origin", "dh", "limits", "segment", "points", "description"},
-                 "joint");
-    j.name = r.str(r.require_key(jn, "name", "joint"), "joint name");
-    const std::string w = fmt::format("joint '{}'", j.name);
-    if (by_name.count(j.name)) r.fail(jn["name"], fmt::format("{}: duplicate joint name", w));
-    rj.parent_name = r.str(r.require_key(jn, "parent", w), w + " parent");
-    const YAML::Node tn = r.require_key(jn, "type", w);
-    const std::string type = r.str(tn, w + " type");
-    if (type == "revolute") j.type = JointType::Revolute;
-    else if (type == "prismatic") j.type = JointType::Prismatic;
-    else r.fail(tn, fmt::format("{}: type must be 'revolute' or 'prismatic', got '{}'", w, type));
-    if (const auto a = jn["actuated"]) j.actuated = r.boolean(a, w + " actuated");
-
-    if (const auto o = jn["origin"]) {
-      r.allow_keys(o, {"xyz", "rpy"}, w + " origin");
-      if (const auto x = o["xyz"]) j.origin.topRightCorner<3, 1>() = r.vec<3>(x, w + " origin.xyz");
-      if (const auto a = o["rpy"]) j.origin.topLeftCorner<3, 3>() = rpy_to_matrix(r.vec<3>(a, w + " origin.rpy", true));
-    }
-    if (const auto dh = jn["dh"]) {
-      r.allow_keys(dh, {"a", "alpha", "d", "theta"}, w + " dh");
-      if (dh["a"]) j.a = r.number(dh["a"], w + " dh.a");
-      if (dh["alpha"]) j.alpha = r.angle(dh["alpha"], w + " dh.alpha");
-      if (dh["d"]) j.d = r.number(dh["d"], w + " dh.d");
-      if (dh["theta"]) j.theta = r.angle(dh["theta"], w + " dh.theta");
-    }
-
-    const YAML::Node lim = r.require_key(jn, "limits", w);
-    r.allow_keys(lim, {"position", "velocity", "torque"}, w + " limits");
-    const bool rev = j.type == JointType::Revolute;
-    const YAML::Node pos = r.require_key(lim, "position", w + " limits");
-    const Eigen::Vector2d pl = r.vec<2>(pos, w + " limits.position", rev);
-    if (pl[0] > pl[1])
-      r.fail(pos, fmt::format("{}: limits.position lower {} > upper {}", w, pl[0], pl[1]));
-    j.q_min = pl[0];
-    j.q_max = pl[1];
-    if (const auto v = lim["velocity"]) {
-      j.qd_max = rev ? r.angle(v, w + " limits.velocity") : r.number(v, w + " limits.velocity");
-      if (j.qd_max <= 0.0) r.fail(v, fmt::format("{}: limits.velocity must be > 0, got {}", w, j.qd_max));
-    }
-    if (const auto t = lim["torque"]) {
-      const Eigen::Vector2d tl = r.vec<2>(t, w + " limits.torque");
-      if (tl[0] > 0.0 || tl[1] < 0.0 || tl[0] > tl[1])
-        r.fail(t, fmt::format("{}: limits.torque [{}, {}] must satisfy lower <= 0 <= upper", w, tl[0], tl[1]));
-      j.tau_min = tl[0];
-      j.tau_max = tl[1];
-    }
-
-    if (const auto s = jn["segment"]) {
-      r.allow_keys(s, {"mass", "com", "inertia", "description"}, w + " segment");
-      const YAML::Node m = r.require_key(s, "mass", w + " segment");
-      j.segment.mass = r.number(m, w + " segment.mass");
-      if (j.segment.mass <= 0.0) r.fail(m, fmt::format("{}: segment.mass must be > 0 kg, got {}", w, j.segment.mass));
-      j.segment.com = r.vec<3>(r.require_key(s, "com", w + " segment"), w + " segment.com");
-      j.segment.inertia = read_inertia(r, r.require_key(s, "inertia", w + " segment"), w + " segment.inertia");
-      j.has_segment = true;
-    }
-
-    if (const auto pts = jn["points"]) {
-      if (!pts.IsMap()) r.fail(pts, fmt::format("{}: points: expected a mapping name: [x, y, z]", w));
-      for (const auto& kv : pts) {
-        NamedPoint p;
-        p.name = kv.first.as<std::string>();
-        if (!point_names.insert(p.name).second)
-          r.fail(kv.first, fmt::format("{}: duplicate point name '{}'", w, p.name));
-        const std::string pw = fmt::format("point '{}'", p.name);
-        if (kv.second.IsSequence()) {
-          p.position = r.vec<3>(kv.second, pw);
-        } else {
-          r.allow_keys(kv.second, {"position", "kind"}, pw);
-          p.position = r.vec<3>(r.require_key(kv.second, "position", pw), pw + " position");
-          if (kv.second["kind"]) p.kind = r.str(kv.second["kind"], pw + " kind");
-        }
-        rj.points.push_back(p);
-      }
-    }
-    by_name[j.name] = static_cast<int>(raw.size());
+    RawJoint rj = read_joint(r, jn, by_name, point_names);
+    by_name[rj.joint.name] = static_cast<int>(raw.size());
     raw.push_back(std::move(rj));
   }
-
-  // Resolve parents, reject unknown parents and cycles, and order topologically (parents first).
-  const int n = static_cast<int>(raw.size());
-  std::vector<int> parent(n, -1);
-  for (int i = 0; i < n; ++i) {
-    if (raw[i].parent_name == "world") continue;
-    const auto it = by_name.find(raw[i].parent_name);
-    if (it == by_name.end())
-      r.fail(raw[i].node["parent"], fmt::format("joint '{}': unknown parent '{}' (expected 'world' or a joint name)",
-                                                raw[i].joint.name, raw[i].parent_name));
-    if (it->second == i) r.fail(raw[i].node["parent"], fmt::format("joint '{}' is its own parent", raw[i].joint.name));
-    parent[i] = it->second;
-  }
-  std::vector<int> order, state(n, 0);  // 0 unvisited, 1 on stack, 2 done
-  for (int i = 0; i < n; ++i) {
-    std::vector<int> chain;
-    int k = i;
-    while (k >= 0 && state[k] == 0) {
-      state[k] = 1;
-      chain.push_back(k);
-      k = parent[k];
-    }
-    if (k >= 0 && state[k] == 1)
-      r.fail(raw[k].node["parent"], fmt::format("joint '{}': the parent chain forms a cycle", raw[k].joint.name));
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      state[*it] = 2;
-      order.push_back(*it);
-    }
-  }
-  std::vector<int> new_index(n);
-  for (int i = 0; i < n; ++i) new_index[order[i]] = i;
-  for (int i = 0; i < n; ++i) {
-    RawJoint& rj = raw[order[i]];
-    rj.joint.parent = parent[order[i]] < 0 ? -1 : new_index[parent[order[i]]];
-    model.joints.push_back(rj.joint);
-    for (NamedPoint p : rj.points) {
-      p.joint = i;
-      model.points.push_back(p);
-    }
-  }
+  const std::vector<int> parent = resolve_parents(r, raw, by_name);
+  add_joints_in_order(raw, parent, parents_first_order(r, raw, parent), model);
   if (model.gravity.head<3>().norm() > 0 && std::abs(model.gravity[0]) + std::abs(model.gravity[1]) > 1e-12)
     r.fail(root["gravity"], "gravity must be vertical, [0, 0, g] (the world z axis is up)");
   model.finalize();

@@ -603,105 +603,166 @@ void OcpProblem::worker_share(const double* x, double sigma, const double* lambd
 
 // ======================= finalize =======================
 
+namespace {
+
+// finalize's steps. They take OcpProblem's instance and Hessian-group types as template
+// parameters: those types are private to the class, and the steps use only their fields.
+
+/// Index of global variable `var` among an instance's sorted local columns.
+int local_column(const std::vector<int>& cols, int var) {
+  return static_cast<int>(std::lower_bound(cols.begin(), cols.end(), var) - cols.begin());
+}
+
+/// The instance's local columns (every variable and duration variable any input column touches,
+/// sorted) and each contribution's local column; true when a free duration enters the instance.
+template <class Instance>
+bool assign_local_columns(Instance& inst) {
+  std::vector<int> cols;
+  for (const auto& c : inst.contribs) {
+    cols.push_back(c.var);
+    if (c.T_var >= 0) cols.push_back(c.T_var);
+  }
+  if (inst.integral_T >= 0) cols.push_back(inst.integral_T);
+  std::sort(cols.begin(), cols.end());
+  cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+  inst.local_cols = cols;
+  inst.contrib_local.resize(inst.contribs.size());
+  inst.contrib_T_local.resize(inst.contribs.size());
+  bool t_dependent = inst.integral_T >= 0;
+  for (size_t c = 0; c < inst.contribs.size(); ++c) {
+    inst.contrib_local[c] = local_column(cols, inst.contribs[c].var);
+    inst.contrib_T_local[c] = inst.contribs[c].T_var >= 0 ? local_column(cols, inst.contribs[c].T_var) : -1;
+    t_dependent = t_dependent || inst.contribs[c].T_var >= 0;
+  }
+  return t_dependent;
+}
+
+/// The instance's Jacobian pattern over its local columns, from the term's pattern (checked to be
+/// m × n_in): row r touches local column l if some input i with pattern(r, i) maps to l.
+template <class Instance>
+Pattern composed_pattern(Instance& inst, int n_in, int m) {
+  const int nloc = static_cast<int>(inst.local_cols.size());
+  inst.term_pattern = inst.term->pattern();
+  if (inst.term_pattern.rows() != m || inst.term_pattern.cols() != n_in)
+    bad(fmt::format("term '{}' ({}): pattern is {}x{}, expected {}x{}", inst.name, inst.term->type(),
+                    inst.term_pattern.rows(), inst.term_pattern.cols(), m, n_in));
+  Pattern loc = Pattern::Constant(m, nloc, false);
+  for (int i = 0; i < n_in; ++i)
+    for (int c = inst.columns[i].begin; c < inst.columns[i].end; ++c)
+      for (int r = 0; r < m; ++r)
+        if (inst.term_pattern(r, i)) {
+          loc(r, inst.contrib_local[c]) = true;
+          if (inst.contrib_T_local[c] >= 0) loc(r, inst.contrib_T_local[c]) = true;
+        }
+  if (inst.is_cost && inst.integral_T >= 0) loc(0, local_column(inst.local_cols, inst.integral_T)) = true;
+  return loc;
+}
+
+/// The instance's evaluation workspace: inputs, outputs, their Jacobians and the local gradient.
+template <class Instance>
+void size_workspace(Instance& inst, int n_in, int m, int nloc) {
+  inst.in = VecX::Zero(n_in);
+  inst.out = VecX::Zero(m);
+  inst.linear_in = inst.term->linear_inputs();
+  inst.linear_in.resize(n_in, false);
+  inst.J_in = MatX::Zero(m, n_in);
+  inst.J_loc = MatX::Zero(m, nloc);
+  inst.grad_loc = VecX::Zero(nloc);
+}
+
+/// A constraint instance's rows from row `ncon` on (instance `owner` owns them), each structurally
+/// non-zero (row, local column) in the next Jacobian slot.
+template <class Instance>
+void add_jacobian_rows(Instance& inst, const Pattern& loc, int owner, int& ncon, std::vector<int>& row_owner,
+                       Triplets& jac) {
+  const int m = static_cast<int>(loc.rows()), nloc = static_cast<int>(loc.cols());
+  inst.row0 = ncon;
+  inst.jac_slot = Eigen::MatrixXi::Constant(m, nloc, -1);
+  for (int r = 0; r < m; ++r) {
+    row_owner.push_back(owner);
+    for (int l = 0; l < nloc; ++l)
+      if (loc(r, l)) {
+        inst.jac_slot(r, l) = jac.size();
+        jac.rows.push_back(ncon + r);
+        jac.cols.push_back(inst.local_cols[l]);
+      }
+  }
+  ncon += m;
+}
+
+/// finalize's lookups while it lays out the Hessian: the entry of each (row, column) and the group
+/// of each set of local columns.
+struct HessianLookups {
+  std::unordered_map<long long, int> entry;
+  std::map<std::vector<int>, int> group;
+};
+
+/// A new Hessian group over `cols`: its dense lower-triangular block, each (row, column) in the
+/// entry of `hess` that it already has or a new one.
+template <class HessianGroup>
+HessianGroup new_hessian_group(const std::vector<int>& cols, int nvar, std::unordered_map<long long, int>& entry,
+                               Triplets& hess) {
+  const int nloc = static_cast<int>(cols.size());
+  HessianGroup grp;
+  grp.cols = cols;
+  grp.slot = Eigen::MatrixXi::Constant(nloc, nloc, -1);
+  for (int a = 0; a < nloc; ++a)
+    for (int b = 0; b <= a; ++b) {
+      const long long key = static_cast<long long>(cols[a]) * nvar + cols[b];
+      auto h = entry.find(key);
+      if (h == entry.end()) {
+        h = entry.emplace(key, hess.size()).first;
+        hess.rows.push_back(cols[a]);
+        hess.cols.push_back(cols[b]);
+      }
+      grp.slot(a, b) = h->second;
+    }
+  grp.grad_p = grp.grad_m = VecX::Zero(nloc);
+  return grp;
+}
+
+/// Puts a non-affine instance (number `index`) in the Hessian group of its local columns: instances
+/// over the same local variables form one group (one FD sweep, one dense lower-triangular block).
+template <class Instance, class HessianGroup>
+void join_hessian_group(Instance& inst, int index, bool t_dependent, int nvar, HessianLookups& lookups,
+                        std::vector<HessianGroup>& groups, Triplets& hess) {
+  const std::vector<int>& cols = inst.local_cols;
+  auto it = lookups.group.find(cols);
+  if (it == lookups.group.end()) {
+    it = lookups.group.emplace(cols, static_cast<int>(groups.size())).first;
+    groups.push_back(new_hessian_group<HessianGroup>(cols, nvar, lookups.entry, hess));
+  }
+  inst.group = it->second;
+  // Inputs that are fixed linear maps of x (no free-duration coefficient) let the Hessian be
+  // differenced over the term's own few inputs and mapped by the constant input map.
+  (t_dependent ? groups[it->second].instances : groups[it->second].input_space).push_back(index);
+}
+
+}  // namespace
+
+/// Lays out the NLP once every variable and term is in: per instance its local columns, Jacobian
+/// rows and Hessian group, then the scratch, the affine instances' constant Jacobian and the
+/// Hessian's second thread.
 void OcpProblem::finalize() {
   check_mutable();
   ncon_ = 0;
   row_owner_.clear();
   jac_ = {};
   hess_ = {};
-  std::unordered_map<long long, int> hess_index;
-  std::map<std::vector<int>, int> group_of;
+  HessianLookups lookups;
   hess_groups_.clear();
   int max_in = 0, max_out = 0;
   for (size_t ii = 0; ii < instances_.size(); ++ii) {
     Instance& inst = instances_[ii];
     const int n_in = inst.term->num_inputs(), m = inst.term->num_outputs();
-    // local columns: every variable and duration variable any input column touches
-    std::vector<int> cols;
-    for (const Contribution& c : inst.contribs) {
-      cols.push_back(c.var);
-      if (c.T_var >= 0) cols.push_back(c.T_var);
-    }
-    if (inst.integral_T >= 0) cols.push_back(inst.integral_T);
-    std::sort(cols.begin(), cols.end());
-    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
-    inst.local_cols = cols;
-    auto local = [&](int var) {
-      return static_cast<int>(std::lower_bound(cols.begin(), cols.end(), var) - cols.begin());
-    };
-    inst.contrib_local.resize(inst.contribs.size());
-    inst.contrib_T_local.resize(inst.contribs.size());
-    bool t_dependent = inst.integral_T >= 0;
-    for (size_t c = 0; c < inst.contribs.size(); ++c) {
-      inst.contrib_local[c] = local(inst.contribs[c].var);
-      inst.contrib_T_local[c] = inst.contribs[c].T_var >= 0 ? local(inst.contribs[c].T_var) : -1;
-      t_dependent = t_dependent || inst.contribs[c].T_var >= 0;
-    }
+    const bool t_dependent = assign_local_columns(inst);
     inst.affine = inst.term->is_affine() && !t_dependent;
-    const int nloc = static_cast<int>(cols.size());
-    inst.term_pattern = inst.term->pattern();
-    if (inst.term_pattern.rows() != m || inst.term_pattern.cols() != n_in)
-      bad(fmt::format("term '{}' ({}): pattern is {}x{}, expected {}x{}", inst.name, inst.term->type(),
-                      inst.term_pattern.rows(), inst.term_pattern.cols(), m, n_in));
-    // composed pattern: row r touches local column l if some input i with pattern(r, i) maps to l
-    Pattern loc = Pattern::Constant(m, nloc, false);
-    for (int i = 0; i < n_in; ++i)
-      for (int c = inst.columns[i].begin; c < inst.columns[i].end; ++c)
-        for (int r = 0; r < m; ++r)
-          if (inst.term_pattern(r, i)) {
-            loc(r, inst.contrib_local[c]) = true;
-            if (inst.contrib_T_local[c] >= 0) loc(r, inst.contrib_T_local[c]) = true;
-          }
-    if (inst.is_cost && inst.integral_T >= 0) loc(0, local(inst.integral_T)) = true;
-    inst.in = VecX::Zero(n_in);
-    inst.out = VecX::Zero(m);
-    inst.linear_in = inst.term->linear_inputs();
-    inst.linear_in.resize(n_in, false);
-    inst.J_in = MatX::Zero(m, n_in);
-    inst.J_loc = MatX::Zero(m, nloc);
-    inst.grad_loc = VecX::Zero(nloc);
-    if (!inst.is_cost) {
-      inst.row0 = ncon_;
-      inst.jac_slot = Eigen::MatrixXi::Constant(m, nloc, -1);
-      for (int r = 0; r < m; ++r) {
-        row_owner_.push_back(static_cast<int>(ii));
-        for (int l = 0; l < nloc; ++l)
-          if (loc(r, l)) {
-            inst.jac_slot(r, l) = jac_.size();
-            jac_.rows.push_back(ncon_ + r);
-            jac_.cols.push_back(cols[l]);
-          }
-      }
-      ncon_ += m;
-    }
-    // Hessian: instances over the same local variables form one group (one FD sweep, one dense
-    // lower-triangular block)
+    const int nloc = static_cast<int>(inst.local_cols.size());
+    const Pattern loc = composed_pattern(inst, n_in, m);
+    size_workspace(inst, n_in, m, nloc);
+    if (!inst.is_cost) add_jacobian_rows(inst, loc, static_cast<int>(ii), ncon_, row_owner_, jac_);
     if (!inst.affine) {
-      auto it = group_of.find(cols);
-      if (it == group_of.end()) {
-        it = group_of.emplace(cols, static_cast<int>(hess_groups_.size())).first;
-        HessianGroup grp;
-        grp.cols = cols;
-        grp.slot = Eigen::MatrixXi::Constant(nloc, nloc, -1);
-        for (int a = 0; a < nloc; ++a)
-          for (int b = 0; b <= a; ++b) {
-            const long long key = static_cast<long long>(cols[a]) * nvar_ + cols[b];
-            auto h = hess_index.find(key);
-            if (h == hess_index.end()) {
-              h = hess_index.emplace(key, hess_.size()).first;
-              hess_.rows.push_back(cols[a]);
-              hess_.cols.push_back(cols[b]);
-            }
-            grp.slot(a, b) = h->second;
-          }
-        grp.grad_p = grp.grad_m = VecX::Zero(nloc);
-        hess_groups_.push_back(std::move(grp));
-      }
-      inst.group = it->second;
-      // Inputs that are fixed linear maps of x (no free-duration coefficient) let the Hessian be
-      // differenced over the term's own few inputs and mapped by the constant input map.
-      (t_dependent ? hess_groups_[it->second].instances : hess_groups_[it->second].input_space)
-          .push_back(static_cast<int>(ii));
+      join_hessian_group(inst, static_cast<int>(ii), t_dependent, nvar_, lookups, hess_groups_, hess_);
       max_in = std::max(max_in, n_in);
       max_out = std::max(max_out, m);
     }

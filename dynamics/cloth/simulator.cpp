@@ -350,8 +350,8 @@ struct ClothSimulator::Impl {
   Eigen::VectorXd cg_x, cg_r, cg_z, cg_p, cg_q;
 
   /// Both triangles of the pattern by rows (ascending columns): entry k of row r reads the upper
-  /// triangle's value full_src[k]. Why: a row gather keeps its sum in a register, where the
-  /// symmetric column sweep wrote every product through memory (3× slower); each row adds the
+  /// triangle's value full_src[k]. Why: a row gather keeps its sum in a register, where a
+  /// symmetric column sweep writes every product through memory (3× slower); each row adds the
   /// sweep's terms in the sweep's order (it differs only where the compiler fuses multiply-adds).
   std::vector<int> full_ptr, full_col, full_src;
 
@@ -424,6 +424,26 @@ struct ClothSimulator::Impl {
       rz = rz_next;
     }
     return -1;
+  }
+
+  /// CG on the Newton system (A + λI) d = −g with the stale factor as preconditioner, into cg_x;
+  /// returns pcg's iterations (−1: not converged).
+  int krylov_solve(double eta, int max_iterations) {
+    for (int k = 0; k < 3 * n; ++k) cg_r[perm_of[k]] = -gradient.data()[k];
+    return pcg(damping, eta, max_iterations);
+  }
+
+  /// The Newton direction from CG's solution (permuted numbering to dofs).
+  void direction_from_krylov() {
+    for (int k = 0; k < 3 * n; ++k) direction.data()[k] = cg_x[perm_of[k]];
+  }
+
+  /// The Newton direction from the factor: the factored system solved for −gradient.
+  void direct_direction() {
+    double* b = static_cast<double*>(rhs->x);
+    for (int k = 0; k < 3 * n; ++k) b[perm_of[k]] = -gradient.data()[k];
+    const double* s = solve_in_place(b);
+    for (int k = 0; k < 3 * n; ++k) direction.data()[k] = s[perm_of[k]];
   }
 
   template <int D>
@@ -751,12 +771,74 @@ double lag_contacts(const ClothModel& model, ClothSimulator::Impl& m, const Eige
 
 }  // namespace
 
+/// What one step's Newton solves add up to over its lag passes (reported once the step succeeds).
+struct ClothSimulator::StepTotals {
+  int newton_iterations = 0, factorizations = 0;
+  double residual = 0;  // the last iterate's ‖∂Π/∂x‖∞ and its node
+  int worst = -1;
+};
+
+/// What one Newton solve carries between its iterations: the record that decides whether the next
+/// step may reuse the last factorization.
+struct ClothSimulator::NewtonPass {
+  bool have_factor = false, last_full_step = false;
+  int reuses = 0;
+  bool force_factor = false;  // Krylov mode: the last CG direction failed the line search
+  double last_residual = std::numeric_limits<double>::infinity(), fresh_rate = 1.0, factor_damping = 0.0;
+};
+
+/// Where a line search (and the step expansion after it) ended.
+struct ClothSimulator::LineSearch {
+  double alpha = 1.0;
+  bool accepted = false;
+  double p_accepted = 0.0;  // Π at the accepted point
+};
+
+/// One step to t_next: the predicted positions, then Newton solves re-lagging the friction's normal
+/// forces until they settle; throws StepFailure when a solve does not converge.
 void ClothSimulator::one_step(double t_next, StepReport& report) {
   Impl& m = *impl_;
   const double dt = t_next - time_;
   x_prev_ = x_;
   begin_step_for_test(t_next);
-  // prescribed nodes
+  place_prescribed_nodes(t_next);
+  predict_free_nodes(dt);
+  if (model_.solver.project_predictor) project_predicted_nodes();
+  m.t_assembly = m.t_factor = m.t_solve = 0;
+  lag_contacts(model_, m, area_, x_);
+  StepTotals totals;
+  int lags = 0;
+  const int max_lags = std::max(1, model_.solver.max_lag_iterations);
+  bool final_pass = false;  // an early (loose) pass settled λ: one exact pass to finish
+  for (lags = 1; lags <= max_lags + 1; ++lags) {
+    // early lag passes only to a looser tolerance: their λ is provisional
+    const bool exact = final_pass || lags >= max_lags || model_.contact.friction == 0.0;
+    const double tolerance = model_.solver.force_tolerance * (exact ? 1.0 : model_.solver.early_lag_tolerance_factor);
+    if (!newton_solve(dt, tolerance, totals))
+      throw StepFailure(fmt::format("Newton did not converge at t = {:.6g} s: residual {:.3e} N at node {} (lag pass {})",
+                                    t_next, totals.residual, totals.worst, lags),
+                        t_next, totals.residual, totals.worst);
+    const double change = lag_contacts(model_, m, area_, x_);
+    if (exact && (model_.contact.friction == 0.0 || change <= model_.solver.lag_tolerance || lags >= max_lags)) break;
+    if (change <= model_.solver.lag_tolerance) final_pass = true;
+  }
+  if (dt > 0) {
+    v_ = (x_ - x_prev_) / dt;
+    m.last_dt = dt;
+  }
+  time_ = t_next;
+  report.newton_iterations += totals.newton_iterations;
+  report.factorizations += totals.factorizations;
+  report.lag_iterations += lags;
+  report.residual = totals.residual;
+  report.assembly_seconds += m.t_assembly;
+  report.factorization_seconds += m.t_factor;
+  report.solve_seconds += m.t_solve;
+}
+
+/// Puts the fixed, attached and path nodes where their rule holds them at t_next.
+void ClothSimulator::place_prescribed_nodes(double t_next) {
+  Impl& m = *impl_;
   for (int i = 0; i < m.n; ++i) {
     const NodeConstraint& c = model_.constraints[i];
     if (c.rule == NodeRule::fixed) x_.col(i) = m.initial.col(i);
@@ -764,7 +846,12 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
       x_.col(i) = body_pose(c.body, t_next).apply(body_pose(c.body, 0.0).apply_inverse(m.initial.col(i)));
     else if (c.rule == NodeRule::path) x_.col(i) = m.initial.col(i) + t_next * c.velocity;
   }
-  // predictor and friction anchors: a node touching a body is carried along by its motion
+}
+
+/// Newton's starting point and the friction anchors: a node touching a body is carried along by its
+/// motion, the other free nodes extrapolate their velocity (or move with a body near them).
+void ClothSimulator::predict_free_nodes(double dt) {
+  Impl& m = *impl_;
   for (int i = 0; i < m.n; ++i) {
     for (int b = 0; b < m.nb; ++b) {
       const int p = i * m.nb + b;
@@ -783,215 +870,235 @@ void ClothSimulator::one_step(double t_next, StepReport& report) {
     // loose garments on fast limbs (pants on walking legs): a free node off the bodies but within
     // carry_distance of one moves with the nearest — a swinging thigh takes its trouser leg along
     if (model_.solver.carry_distance > 0 && !m.constrained[i] && !carried_node && dt > 0) {
-      int nearest = -1;
-      double best = model_.solver.carry_distance;
-      for (int b = 0; b < m.nb; ++b) {
-        const double d =
-            project_onto_ellipsoid(model_.bodies[b].semi_axes, m.pose_prev[b].apply_inverse(x_prev_.col(i))).distance;
-        if (d < best) {
-          best = d;
-          nearest = b;
-        }
-      }
+      const int nearest = nearest_body_within(i, model_.solver.carry_distance);
       if (nearest >= 0) x_.col(i) = m.anchor.col(i * m.nb + nearest);
     }
   }
-  // a predicted node that now lies inside a body it was not touching (the forearm rises into
-  // the sleeve) is put back on the body's surface: otherwise its penalty force (κA × the body's
-  // whole increment, ~10 N) dominates the first Newton iterations of every step
-  if (model_.solver.project_predictor)
-    for (int i = 0; i < m.n; ++i) {
-      if (m.constrained[i]) continue;
-      for (int b = 0; b < m.nb; ++b) {
-        if (m.lag_active[i * m.nb + b]) continue;  // touching b already: carried along by it
-        const RigidPose& pose = m.pose_now[b];
-        const SurfaceProjection pr = project_onto_ellipsoid(model_.bodies[b].semi_axes, pose.apply_inverse(x_.col(i)));
-        if (model_.contact.offset - pr.distance > 0)
-          x_.col(i) = pose.apply(pr.closest + model_.contact.offset * pr.normal);
-      }
+}
+
+/// The body nearest to node i's position at the step's start, if closer than `distance` (else −1).
+int ClothSimulator::nearest_body_within(int i, double distance) const {
+  const Impl& m = *impl_;
+  int nearest = -1;
+  double best = distance;
+  for (int b = 0; b < m.nb; ++b) {
+    const double d =
+        project_onto_ellipsoid(model_.bodies[b].semi_axes, m.pose_prev[b].apply_inverse(x_prev_.col(i))).distance;
+    if (d < best) {
+      best = d;
+      nearest = b;
     }
-  m.t_assembly = m.t_factor = m.t_solve = 0;
-  lag_contacts(model_, m, area_, x_);
-  int newton_total = 0, lags = 0, factorizations = 0;
-  double residual = 0;
-  int worst = -1;
-  const int max_lags = std::max(1, model_.solver.max_lag_iterations);
-  bool final_pass = false;  // an early (loose) pass settled λ: one exact pass to finish
-  for (lags = 1; lags <= max_lags + 1; ++lags) {
-    // early lag passes only to a looser tolerance: their λ is provisional
-    const bool exact = final_pass || lags >= max_lags || model_.contact.friction == 0.0;
-    const double tolerance = model_.solver.force_tolerance * (exact ? 1.0 : model_.solver.early_lag_tolerance_factor);
-    // ---- Newton with backtracking line search ----
-    bool converged = false;
-    // Factor reuse (chord steps): the Hessian is re-assembled every iteration but refactorized
-    // only when the last step was cut by the line search or the stale factor contracts the
-    // residual worse than a fresh one did; the factorization dominates an iteration's cost
-    // (~10× the assembly), and with PSD (projected) element Hessians Newton converges only
-    // linearly near the end, where a stale factor does as well.
-    bool have_factor = false, last_full_step = false;
-    int reuses = 0;
-    bool force_factor = false;  // Krylov mode: the last CG direction failed the line search
-    double last_residual = std::numeric_limits<double>::infinity(), fresh_rate = 1.0, factor_damping = 0.0;
-    // Quasi-static motion steps: the proximal term is centred on the iterate, so that it damps the
-    // Newton step without staying in the converged state as a drag (ProximalCentre). Settling
-    // steps (dt = 0) keep it at the step's start: there it is the pseudo-time of coming to rest.
-    const bool recentre = recentres_proximal_term(model_.solver) && dt > 0 && !m.drag_fallback;
-    for (int it = 0; it < model_.solver.max_newton_iterations; ++it) {
-      auto t0 = Clock::now();
-      if (recentre) m.x_hat = x_;
-      const double pi = evaluate(model_, m, mass_, area_, x_, &m.gradient, true).total();
-      m.t_assembly += seconds_since(t0);
-      Eigen::Index wi = 0;
-      residual = m.gradient.colwise().lpNorm<Eigen::Infinity>().maxCoeff(&wi);
-      worst = static_cast<int>(wi);
-      if (trace_) std::fprintf(stderr, "  it %d residual %.3e node %d\n", it, residual, worst);
-      if (residual <= tolerance) {
-        converged = true;
-        break;
-      }
-      ++newton_total;
-      t0 = Clock::now();
-      bool krylov_solved = false;
-      if (model_.solver.krylov_iterations > 0) {
-        // Newton steps solved by CG preconditioned with the factor of an earlier Hessian (kept
-        // across iterations, lag passes and steps): exact-Newton directions for a few
-        // triangular solves each; refactorize only when CG stops converging quickly
-        if (m.factor_valid && !force_factor) {
-          for (int k = 0; k < 3 * m.n; ++k) m.cg_r[m.perm_of[k]] = -m.gradient.data()[k];
-          const int used = m.pcg(m.damping, model_.solver.krylov_tolerance, model_.solver.krylov_iterations);
-          m.t_solve += seconds_since(t0);
-          t0 = Clock::now();
-          if (used >= 0) {
-            for (int k = 0; k < 3 * m.n; ++k) m.direction.data()[k] = m.cg_x[m.perm_of[k]];
-            krylov_solved = true;
-          }
-          if (trace_) std::fprintf(stderr, "  CG %d iterations\n", used);
-        }
-      }
-      // reuse while the stale factor contracts the residual about as well as a fresh one did
-      // (rate measured on the step right after the last factorization), never a damped factor
-      const double rate = residual / last_residual;
-      if (reuses == 0 && have_factor) fresh_rate = rate;
-      const bool krylov_mode = model_.solver.krylov_iterations > 0;
-      const bool reuse = krylov_solved || (!krylov_mode && have_factor && last_full_step && factor_damping == 0.0 &&
-                                           reuses < 30 && rate < 1.0 && rate <= std::max(0.5, 1.05 * fresh_rate));
-      last_residual = residual;
-      reuses = reuse ? reuses + 1 : 0;
-      // Levenberg–Marquardt damping (H + λI) d = −g: λ grows when the line search has to cut
-      // the step and shrinks after full steps, so nearly free (hanging, buckling) modes take
-      // short steps instead of capped metre-long ones; λ → 0 near convergence (Newton's rate)
-      if (reuse) {
-      } else if (m.damping > 0) {
-        double beta[2] = {m.damping, 0.0};
-        cholmod_factorize_p(m.matrix, beta, nullptr, 0, m.factor, &m.common);
-      } else {
-        cholmod_factorize(m.matrix, m.factor, &m.common);
-      }
-      double shift = std::max(10.0 * m.damping, 1e-8 * (1.0 + m.q(0, 0) * model_.material.thickness));
-      if (trace_ && m.common.status == CHOLMOD_NOT_POSDEF) std::fprintf(stderr, "  not positive definite\n");
-      if (!reuse) {
-        ++factorizations;
-        factor_damping = m.damping;
-        m.factor_valid = true;
-        force_factor = false;
-      }
-      have_factor = true;
-      while (!reuse && m.common.status == CHOLMOD_NOT_POSDEF && shift < 1e12) {
-        double beta[2] = {shift, 0.0};
-        cholmod_factorize_p(m.matrix, beta, nullptr, 0, m.factor, &m.common);
-        shift *= 100;
-      }
-      m.t_factor += seconds_since(t0);
-      t0 = Clock::now();
-      if (!krylov_solved) {
-        double* b = static_cast<double*>(m.rhs->x);
-        for (int k = 0; k < 3 * m.n; ++k) b[m.perm_of[k]] = -m.gradient.data()[k];
-        const double* s = m.solve_in_place(b);
-        for (int k = 0; k < 3 * m.n; ++k) m.direction.data()[k] = s[m.perm_of[k]];
-      }
+  }
+  return nearest;
+}
+
+/// Puts a predicted node that lies inside a body it was not touching (the forearm rises into the
+/// sleeve) back on the body's surface: otherwise its penalty force (κA × the body's whole
+/// increment, ~10 N) dominates the first Newton iterations of every step.
+void ClothSimulator::project_predicted_nodes() {
+  Impl& m = *impl_;
+  for (int i = 0; i < m.n; ++i) {
+    if (m.constrained[i]) continue;
+    for (int b = 0; b < m.nb; ++b) {
+      if (m.lag_active[i * m.nb + b]) continue;  // touching b already: carried along by it
+      const RigidPose& pose = m.pose_now[b];
+      const SurfaceProjection pr = project_onto_ellipsoid(model_.bodies[b].semi_axes, pose.apply_inverse(x_.col(i)));
+      if (model_.contact.offset - pr.distance > 0)
+        x_.col(i) = pose.apply(pr.closest + model_.contact.offset * pr.normal);
+    }
+  }
+}
+
+/// Newton's method with a backtracking line search on Π from x_ at the lagged friction data, to
+/// ‖∂Π/∂x‖∞ ≤ tolerance; false when it stops short (iteration limit, or a fresh factor's step that
+/// the line search rejects).
+bool ClothSimulator::newton_solve(double dt, double tolerance, StepTotals& totals) {
+  Impl& m = *impl_;
+  // Factor reuse (chord steps): the Hessian is re-assembled every iteration but refactorized
+  // only when the last step was cut by the line search or the stale factor contracts the
+  // residual worse than a fresh one did; the factorization dominates an iteration's cost
+  // (~10× the assembly), and with PSD (projected) element Hessians Newton converges only
+  // linearly near the end, where a stale factor does as well.
+  NewtonPass pass;
+  // Quasi-static motion steps: the proximal term is centred on the iterate, so that it damps the
+  // Newton step without staying in the converged state as a drag (ProximalCentre). Settling
+  // steps (dt = 0) keep it at the step's start: there it is the pseudo-time of coming to rest.
+  const bool recentre = recentres_proximal_term(model_.solver) && dt > 0 && !m.drag_fallback;
+  for (int it = 0; it < model_.solver.max_newton_iterations; ++it) {
+    auto t0 = Clock::now();
+    if (recentre) m.x_hat = x_;
+    const double pi = evaluate(model_, m, mass_, area_, x_, &m.gradient, true).total();
+    m.t_assembly += seconds_since(t0);
+    Eigen::Index wi = 0;
+    totals.residual = m.gradient.colwise().lpNorm<Eigen::Infinity>().maxCoeff(&wi);
+    totals.worst = static_cast<int>(wi);
+    if (trace_) std::fprintf(stderr, "  it %d residual %.3e node %d\n", it, totals.residual, totals.worst);
+    if (totals.residual <= tolerance) return true;
+    ++totals.newton_iterations;
+    if (!newton_step(pi, totals.residual, pass, totals)) return false;
+  }
+  return false;
+}
+
+/// One Newton step from x_ (Π = pi, gradient and Hessian assembled): the direction from CG on a
+/// stale factor or from a fresh or reused factorization, capped, then a line search along it; x_
+/// moves to the accepted point. False when the line search fails on a fresh factor (a stale one's
+/// failure leaves x_ and forces a refactorization).
+bool ClothSimulator::newton_step(double pi, double residual, NewtonPass& pass, StepTotals& totals) {
+  Impl& m = *impl_;
+  auto t0 = Clock::now();
+  bool krylov_solved = false;
+  if (model_.solver.krylov_iterations > 0) {
+    // Newton steps solved by CG preconditioned with the factor of an earlier Hessian (kept
+    // across iterations, lag passes and steps): exact-Newton directions for a few
+    // triangular solves each; refactorize only when CG stops converging quickly
+    if (m.factor_valid && !pass.force_factor) {
+      const int used = m.krylov_solve(model_.solver.krylov_tolerance, model_.solver.krylov_iterations);
       m.t_solve += seconds_since(t0);
-      // a Newton step along a nearly free (buckling) mode can be metres long: cap its largest
-      // nodal move, which keeps the direction and spares the line search dozens of halvings
-      const double longest = m.direction.lpNorm<Eigen::Infinity>();
-      if (model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length)
-        m.direction *= model_.solver.max_step_length / longest;
-      const double slope = m.gradient.cwiseProduct(m.direction).sum();
-      double alpha = 1.0;
-      bool accepted = false;
       t0 = Clock::now();
-      double p_accepted = pi;
-      for (int ls = 0; ls < 40; ++ls) {
-        m.trial = x_ + alpha * m.direction;
-        const double pt = evaluate(model_, m, mass_, area_, m.trial, nullptr, false).total();
-        if (pt <= pi + 1e-4 * alpha * slope) {
-          accepted = true;
-          p_accepted = pt;
-          break;
-        }
-        // at round-off level of Π a full step is accepted (the gradient test decides convergence)
-        if (ls == 0 && std::abs(pt - pi) <= 1e-13 * (std::abs(pi) + 1.0)) {
-          accepted = true;
-          break;
-        }
-        alpha *= 0.5;
+      if (used >= 0) {
+        m.direction_from_krylov();
+        krylov_solved = true;
       }
-      // Step expansion: where the sleeve buckles the true Hessian is indefinite and the PSD one
-      // overestimates the curvature along the buckling mode, so full Newton steps only creep
-      // (Π falls by about the linear prediction −slope instead of the quadratic −slope/2). Then
-      // the step is doubled while Π keeps falling that way, within the step length cap.
-      const bool capped_now = model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length;
-      if (model_.solver.step_expansion && accepted && alpha == 1.0 && !capped_now && slope < 0 &&
-          pi - p_accepted >= -0.75 * slope) {
-        const double longest_step = m.direction.lpNorm<Eigen::Infinity>();
-        for (int k = 0; k < 20; ++k) {
-          const double a2 = 2.0 * alpha;
-          if (model_.solver.max_step_length > 0 && a2 * longest_step > model_.solver.max_step_length) break;
-          m.direction_trial = x_ + a2 * m.direction;
-          const double p2 = evaluate(model_, m, mass_, area_, m.direction_trial, nullptr, false).total();
-          if (!(p2 < p_accepted - 0.5 * (a2 - alpha) * (-slope))) break;  // no longer near-linear descent
-          alpha = a2;
-          p_accepted = p2;
-          m.trial.swap(m.direction_trial);
-        }
-      }
-      m.t_assembly += seconds_since(t0);
-      const bool capped = model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length;
-      last_full_step = accepted && alpha >= 1.0 && !capped;
-      if (!reuse || krylov_solved) {
-        if (alpha < 1.0 || capped) m.damping = std::max(4.0 * m.damping, m.damping_floor);
-        else m.damping = m.damping > m.damping_floor ? m.damping / 4.0 : 0.0;
-      }
-      if (trace_)
-        std::fprintf(stderr, "  step alpha %.3g |dx| %.3e damping %.3g%s\n", alpha, m.direction.lpNorm<Eigen::Infinity>(),
-                     m.damping, reuse ? " (factor reused)" : "");
-      if (!accepted && reuse) {  // a stale factor's step failed: refactorize at the same point
-        have_factor = false;
-        force_factor = true;
-        continue;
-      }
-      if (!accepted) break;
-      x_ = m.trial;
+      if (trace_) std::fprintf(stderr, "  CG %d iterations\n", used);
     }
-    if (!converged)
-      throw StepFailure(fmt::format("Newton did not converge at t = {:.6g} s: residual {:.3e} N at node {} (lag pass {})",
-                                    t_next, residual, worst, lags),
-                        t_next, residual, worst);
-    const double change = lag_contacts(model_, m, area_, x_);
-    if (exact && (model_.contact.friction == 0.0 || change <= model_.solver.lag_tolerance || lags >= max_lags)) break;
-    if (change <= model_.solver.lag_tolerance) final_pass = true;
   }
-  if (dt > 0) {
-    v_ = (x_ - x_prev_) / dt;
-    m.last_dt = dt;
+  const bool reuse = reuses_factor(pass, residual, krylov_solved);
+  factorize_newton_system(pass, reuse, totals);
+  m.t_factor += seconds_since(t0);
+  t0 = Clock::now();
+  if (!krylov_solved) m.direct_direction();
+  m.t_solve += seconds_since(t0);
+  const bool capped = cap_step_length();
+  const double slope = m.gradient.cwiseProduct(m.direction).sum();
+  t0 = Clock::now();
+  LineSearch search = line_search(pi, slope);
+  // Step expansion: where the sleeve buckles the true Hessian is indefinite and the PSD one
+  // overestimates the curvature along the buckling mode, so full Newton steps only creep
+  // (Π falls by about the linear prediction −slope instead of the quadratic −slope/2). Then
+  // the step is doubled while Π keeps falling that way, within the step length cap.
+  if (model_.solver.step_expansion && search.accepted && search.alpha == 1.0 && !capped && slope < 0 &&
+      pi - search.p_accepted >= -0.75 * slope)
+    expand_step(search, slope);
+  m.t_assembly += seconds_since(t0);
+  pass.last_full_step = search.accepted && search.alpha >= 1.0 && !capped;
+  if (!reuse || krylov_solved) update_damping(search, capped);
+  if (trace_)
+    std::fprintf(stderr, "  step alpha %.3g |dx| %.3e damping %.3g%s\n", search.alpha,
+                 m.direction.lpNorm<Eigen::Infinity>(), m.damping, reuse ? " (factor reused)" : "");
+  if (!search.accepted && reuse) {  // a stale factor's step failed: refactorize at the same point
+    pass.have_factor = false;
+    pass.force_factor = true;
+    return true;
   }
-  time_ = t_next;
-  report.newton_iterations += newton_total;
-  report.factorizations += factorizations;
-  report.lag_iterations += lags;
-  report.residual = residual;
-  report.assembly_seconds += m.t_assembly;
-  report.factorization_seconds += m.t_factor;
-  report.solve_seconds += m.t_solve;
+  if (!search.accepted) return false;
+  x_ = m.trial;
+  return true;
+}
+
+/// Whether this step keeps the last factorization: after a CG solve, or (chord steps) while the
+/// stale factor contracts the residual about as well as a fresh one did (rate measured on the step
+/// right after the last factorization), never a damped factor. Updates the pass's reuse record.
+bool ClothSimulator::reuses_factor(NewtonPass& pass, double residual, bool krylov_solved) const {
+  const double rate = residual / pass.last_residual;
+  if (pass.reuses == 0 && pass.have_factor) pass.fresh_rate = rate;
+  const bool krylov_mode = model_.solver.krylov_iterations > 0;
+  const bool reuse = krylov_solved || (!krylov_mode && pass.have_factor && pass.last_full_step &&
+                                       pass.factor_damping == 0.0 && pass.reuses < 30 && rate < 1.0 &&
+                                       rate <= std::max(0.5, 1.05 * pass.fresh_rate));
+  pass.last_residual = residual;
+  pass.reuses = reuse ? pass.reuses + 1 : 0;
+  return reuse;
+}
+
+/// Factorizes the Newton system unless the step reuses the last factor. Levenberg–Marquardt
+/// damping (H + λI) d = −g: λ grows when the line search has to cut the step and shrinks after
+/// full steps, so nearly free (hanging, buckling) modes take short steps instead of capped
+/// metre-long ones; λ → 0 near convergence (Newton's rate). A matrix CHOLMOD finds not positive
+/// definite is shifted further until it is.
+void ClothSimulator::factorize_newton_system(NewtonPass& pass, bool reuse, StepTotals& totals) {
+  Impl& m = *impl_;
+  if (!reuse) {
+    if (m.damping > 0) {
+      double beta[2] = {m.damping, 0.0};
+      cholmod_factorize_p(m.matrix, beta, nullptr, 0, m.factor, &m.common);
+    } else {
+      cholmod_factorize(m.matrix, m.factor, &m.common);
+    }
+  }
+  double shift = std::max(10.0 * m.damping, 1e-8 * (1.0 + m.q(0, 0) * model_.material.thickness));
+  if (trace_ && m.common.status == CHOLMOD_NOT_POSDEF) std::fprintf(stderr, "  not positive definite\n");
+  if (!reuse) {
+    ++totals.factorizations;
+    pass.factor_damping = m.damping;
+    m.factor_valid = true;
+    pass.force_factor = false;
+  }
+  pass.have_factor = true;
+  while (!reuse && m.common.status == CHOLMOD_NOT_POSDEF && shift < 1e12) {
+    double beta[2] = {shift, 0.0};
+    cholmod_factorize_p(m.matrix, beta, nullptr, 0, m.factor, &m.common);
+    shift *= 100;
+  }
+}
+
+/// Caps the direction's largest nodal move at max_step_length; true when it had to. A Newton step
+/// along a nearly free (buckling) mode can be metres long: the cap keeps the direction and spares
+/// the line search dozens of halvings.
+bool ClothSimulator::cap_step_length() {
+  Impl& m = *impl_;
+  const double longest = m.direction.lpNorm<Eigen::Infinity>();
+  if (model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length)
+    m.direction *= model_.solver.max_step_length / longest;
+  return model_.solver.max_step_length > 0 && longest > model_.solver.max_step_length;
+}
+
+/// Backtracking (Armijo) line search from x_ along the direction, the trial point left in m.trial.
+ClothSimulator::LineSearch ClothSimulator::line_search(double pi, double slope) {
+  Impl& m = *impl_;
+  LineSearch search;
+  search.p_accepted = pi;
+  for (int ls = 0; ls < 40; ++ls) {
+    m.trial = x_ + search.alpha * m.direction;
+    const double pt = evaluate(model_, m, mass_, area_, m.trial, nullptr, false).total();
+    if (pt <= pi + 1e-4 * search.alpha * slope) {
+      search.accepted = true;
+      search.p_accepted = pt;
+      break;
+    }
+    // at round-off level of Π a full step is accepted (the gradient test decides convergence)
+    if (ls == 0 && std::abs(pt - pi) <= 1e-13 * (std::abs(pi) + 1.0)) {
+      search.accepted = true;
+      break;
+    }
+    search.alpha *= 0.5;
+  }
+  return search;
+}
+
+/// Doubles an accepted full step while Π keeps falling at its linear rate, within the step length
+/// cap (SolverOptions::step_expansion); the longest step taken is left in m.trial.
+void ClothSimulator::expand_step(LineSearch& search, double slope) {
+  Impl& m = *impl_;
+  const double longest_step = m.direction.lpNorm<Eigen::Infinity>();
+  for (int k = 0; k < 20; ++k) {
+    const double a2 = 2.0 * search.alpha;
+    if (model_.solver.max_step_length > 0 && a2 * longest_step > model_.solver.max_step_length) break;
+    m.direction_trial = x_ + a2 * m.direction;
+    const double p2 = evaluate(model_, m, mass_, area_, m.direction_trial, nullptr, false).total();
+    if (!(p2 < search.p_accepted - 0.5 * (a2 - search.alpha) * (-slope))) break;  // no longer near-linear descent
+    search.alpha = a2;
+    search.p_accepted = p2;
+    m.trial.swap(m.direction_trial);
+  }
+}
+
+/// Levenberg–Marquardt damping for the next factorization: up after a cut or capped step, down
+/// after a full one (to 0 once it is at or below its floor).
+void ClothSimulator::update_damping(const LineSearch& search, bool capped) {
+  Impl& m = *impl_;
+  if (search.alpha < 1.0 || capped) m.damping = std::max(4.0 * m.damping, m.damping_floor);
+  else m.damping = m.damping > m.damping_floor ? m.damping / 4.0 : 0.0;
 }
 
 void ClothSimulator::advance(double t_next, int depth, StepReport& report) {

@@ -90,8 +90,8 @@ enum class Integration { quasi_static,
 /// CHOLMOD factor kind: automatic lets CHOLMOD choose (supernodal once flops per factor entry make
 /// dense column blocks pay off), else forced. Default simplicial: it refactorizes in place with no
 /// allocation; the supernodal factorization allocates its workspace on each call, but with OpenBLAS
-/// it made the 2,160-node tension-field sleeve ≈ 3.7× faster, 33 vs 122 s in one comparison (sleeve_fine.yaml uses it;
-/// predyn cloth keeps CHOLMOD's OpenMP regions serial, see cloth_command.cpp).
+/// it makes the 2,160-node tension-field sleeve ≈ 3.7× faster (33 s against 122 s; sleeve_fine.yaml
+/// uses it; a garment run keeps CHOLMOD's OpenMP regions serial, see problems/cloth/garment_run.cpp).
 enum class Factorization { automatic,
                            simplicial,
                            supernodal };
@@ -259,7 +259,23 @@ class ClothSimulator {
   struct Impl;  ///< workspace (defined in simulator.cpp)
 
  private:
+  // the steps of one_step and their records (defined in simulator.cpp)
+  struct StepTotals;
+  struct NewtonPass;
+  struct LineSearch;
   void one_step(double t_next, StepReport& report);
+  void place_prescribed_nodes(double t_next);
+  void predict_free_nodes(double dt);
+  int nearest_body_within(int i, double distance) const;
+  void project_predicted_nodes();
+  bool newton_solve(double dt, double tolerance, StepTotals& totals);
+  bool newton_step(double pi, double residual, NewtonPass& pass, StepTotals& totals);
+  bool reuses_factor(NewtonPass& pass, double residual, bool krylov_solved) const;
+  void factorize_newton_system(NewtonPass& pass, bool reuse, StepTotals& totals);
+  bool cap_step_length();
+  LineSearch line_search(double pi, double slope);
+  void expand_step(LineSearch& search, double slope);
+  void update_damping(const LineSearch& search, bool capped);
   double torque_of_nodes(int body, const Eigen::Vector3d& point, const Eigen::Vector3d& axis, bool pinched_only) const;
   void advance(double t_next, int depth, StepReport& report);
   ClothModel model_;

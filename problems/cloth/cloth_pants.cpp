@@ -181,7 +181,12 @@ int wearer_joint(const Wearer& wearer, const std::string& name, Eigen::Vector3d&
 
 // ---------------------------------------------------------------------------------------------
 
-PantsMesh make_pants(const PantsPattern& pp) {
+namespace {
+
+using Triangles = std::vector<std::array<int, 3>>;
+
+/// Throws std::invalid_argument naming the first value of the pattern out of range.
+void check_pants_pattern(const PantsPattern& pp) {
   if (pp.around < 8 || pp.around % 2 != 0) throw std::invalid_argument(fmt::format("pants: around must be even and >= 8, got {}", pp.around));
   if (!(pp.gusset_width > 0 && pp.gusset_width < pp.seat_radii.y()))
     throw std::invalid_argument(fmt::format("pants: gusset_width must be in (0, seat_radii[1]), got {}", pp.gusset_width));
@@ -195,10 +200,12 @@ PantsMesh make_pants(const PantsPattern& pp) {
     throw std::invalid_argument(fmt::format("pants: transition must be in (0, crotch_height - knee_height), got {}", pp.transition));
   for (const Eigen::Vector2d* r : {&pp.waist_radii, &pp.seat_radii, &pp.thigh_radii, &pp.knee_radii, &pp.hem_radii})
     if (!(r->minCoeff() > 0)) throw std::invalid_argument(fmt::format("pants: radii must be positive, got [{}, {}]", (*r)[0], (*r)[1]));
-  const int around = pp.around, half = around / 2, seam = pp.seam_nodes;
-  const int leg_ring = half + 1 + seam;  // arc (both ends) + seam
-  std::vector<Vec3> x;
-  // waist tube: ring r at angle θ_i = −2π i / around (clockwise seen from above), i = 0 at the front
+}
+
+/// The waist tube's nodes: ring r at angle θ_i = −2π i / around (clockwise seen from above), i = 0
+/// at the front, from the waist down to the crotch ring.
+void add_waist_tube_nodes(const PantsPattern& pp, std::vector<Vec3>& x) {
+  const int around = pp.around;
   for (int ring = 0; ring < pp.waist_rings; ++ring) {
     const double s = static_cast<double>(ring) / (pp.waist_rings - 1);
     const double z = (1 - s) * pp.waist_height + s * pp.crotch_height;
@@ -208,105 +215,152 @@ PantsMesh make_pants(const PantsPattern& pp) {
       x.emplace_back(pp.seat_x + rad.x() * std::cos(th), rad.y() * std::sin(th), z);
     }
   }
-  const int crotch_ring = (pp.waist_rings - 1) * around;
-  const int front = crotch_ring, back = crotch_ring + half;
-  // the crotch gusset: two rows of nodes from the back centre to the front centre at y = ∓gusset/2
-  // (right row first), joined by a flat strip; each row closes its leg's top ring. Why not one seam
-  // line shared by both legs: the two legs' walls would fold back onto each other there, and a
-  // hinge bent by ±π has no well-defined angle (the discrete-shell angle wraps).
-  const int seam0 = static_cast<int>(x.size());
+}
+
+/// The crotch gusset's two rows of nodes, numbered from `first`: row(side, k), k = 0 .. seam − 1 from
+/// back to front, the right row (side −1) first.
+struct GussetRows {
+  int first = 0, seam = 0;
+  int row(int side, int k) const { return first + (side < 0 ? 0 : seam) + k; }
+};
+
+/// The crotch gusset: two rows of nodes from the back centre to the front centre at y = ∓gusset/2
+/// (right row first), joined by a flat strip; each row closes its leg's top ring. Why not one seam
+/// line shared by both legs: the two legs' walls would fold back onto each other there, and a
+/// hinge bent by ±π has no well-defined angle (the discrete-shell angle wraps).
+GussetRows add_gusset_nodes(const PantsPattern& pp, std::vector<Vec3>& x) {
+  const int seam = pp.seam_nodes;
+  const GussetRows rows{static_cast<int>(x.size()), seam};
   for (int side : {-1, +1})
     for (int k = 1; k <= seam; ++k) {
       const double f = static_cast<double>(k) / (seam + 1);
       x.emplace_back(pp.seat_x - pp.seat_radii.x() + 2 * pp.seat_radii.x() * f, 0.5 * side * pp.gusset_width,
                      pp.crotch_height);
     }
-  auto row = [&](int side, int k) { return seam0 + (side < 0 ? 0 : seam) + k; };  // k = 0 .. seam-1, back → front
+  return rows;
+}
+
+/// The gusset strip's triangles between its rows and the crotch ring's back and front centres
+/// (outward normal down): orientation opposite to the legs' use of the row edges.
+void add_gusset_strip(const GussetRows& rows, int back, int front, Triangles& tris) {
+  const int seam = rows.seam;
+  tris.push_back({rows.row(-1, 0), back, rows.row(+1, 0)});
+  for (int k = 0; k + 1 < seam; ++k) {
+    tris.push_back({rows.row(-1, k + 1), rows.row(-1, k), rows.row(+1, k)});
+    tris.push_back({rows.row(-1, k + 1), rows.row(+1, k), rows.row(+1, k + 1)});
+  }
+  tris.push_back({front, rows.row(-1, seam - 1), rows.row(+1, seam - 1)});
+}
+
+/// Two triangles of a quad between rings: a, b on the upper ring, c below b, d below a.
+void add_quad(int a, int b, int c, int d, bool clockwise, Triangles& tris) {
+  if (clockwise) {
+    tris.push_back({a, b, c});
+    tris.push_back({a, c, d});
+  } else {
+    tris.push_back({a, c, b});
+    tris.push_back({a, d, c});
+  }
+}
+
+/// The leg's (x, y) semi-axes at height z: the thigh's down to the end of the crotch transition,
+/// then linear to the knee's and on to the hem's.
+Eigen::Vector2d leg_radii(const PantsPattern& pp, double z) {
+  const double top = pp.crotch_height - pp.transition;
+  if (z >= top) return pp.thigh_radii;
+  if (z >= pp.knee_height) {
+    const double s = (top - z) / (top - pp.knee_height);
+    return (1 - s) * pp.thigh_radii + s * pp.knee_radii;
+  }
+  const double s = (pp.knee_height - z) / (pp.knee_height - pp.hem_height);
+  return (1 - s) * pp.knee_radii + s * pp.hem_radii;
+}
+
+/// One leg tube below its top ring (right: side −1, clockwise rings; left: side +1,
+/// counter-clockwise): each ring morphs the top ring's D shape into the leg's ellipse over the
+/// transition. Returns the hem ring.
+std::vector<int> add_leg(const PantsPattern& pp, int side, const std::vector<int>& top, std::vector<Vec3>& x,
+                         Triangles& tris) {
+  const int leg_ring = static_cast<int>(top.size());
+  // arclength fraction of each top node around the D shape
+  std::vector<double> frac(leg_ring, 0.0);
+  double total = 0.0;
+  for (int m = 0; m < leg_ring; ++m) {
+    frac[m] = total;
+    total += (x[top[(m + 1) % leg_ring]] - x[top[m]]).head<2>().norm();
+  }
+  std::vector<int> prev = top;
+  for (int ring = 1; ring <= pp.leg_rings; ++ring) {
+    const double z = pp.crotch_height - (pp.crotch_height - pp.hem_height) * ring / pp.leg_rings;
+    const double w = smoothstep((pp.crotch_height - z) / pp.transition);
+    const Eigen::Vector2d rad = leg_radii(pp, z);
+    std::vector<int> cur;
+    for (int m = 0; m < leg_ring; ++m) {
+      const double phi = side * 2 * std::numbers::pi * frac[m] / total;  // right: clockwise
+      const Vec3 ellipse(rad.x() * std::cos(phi), side * pp.leg_y + rad.y() * std::sin(phi), z);
+      Vec3 d = x[top[m]];
+      d.z() = z;
+      cur.push_back(static_cast<int>(x.size()));
+      x.push_back((1 - w) * d + w * ellipse);
+    }
+    for (int m = 0; m < leg_ring; ++m) {
+      const int n = (m + 1) % leg_ring;
+      add_quad(prev[m], prev[n], cur[n], cur[m], side < 0, tris);
+    }
+    prev = cur;
+  }
+  return prev;
+}
+
+/// Makes the (consistent) orientation of the triangles outward, checked on the first waist
+/// triangle (`first_waist`).
+void orient_outward(const PantsPattern& pp, const std::vector<Vec3>& x, std::size_t first_waist, Triangles& tris) {
+  const auto& t = tris[first_waist];
+  const Vec3 n = (x[t[1]] - x[t[0]]).cross(x[t[2]] - x[t[0]]);
+  const Vec3 c = (x[t[0]] + x[t[1]] + x[t[2]]) / 3.0;
+  if (n.dot(Vec3(c.x() - pp.seat_x, c.y(), 0.0)) < 0)
+    for (auto& tri : tris) std::swap(tri[1], tri[2]);
+}
+
+}  // namespace
+
+/// The pants of cloth_pants.hpp built in order: waist tube and gusset nodes, the gusset strip, the
+/// waist tube's and the legs' quads, then the outward orientation and the pattern coordinates.
+PantsMesh make_pants(const PantsPattern& pp) {
+  check_pants_pattern(pp);
+  const int around = pp.around, half = around / 2, seam = pp.seam_nodes;
+  std::vector<Vec3> x;
+  add_waist_tube_nodes(pp, x);
+  const int crotch_ring = (pp.waist_rings - 1) * around;
+  const int front = crotch_ring, back = crotch_ring + half;
+  const GussetRows rows = add_gusset_nodes(pp, x);
   PantsMesh out;
   for (int i = 0; i < around; ++i) out.waist.push_back(i);
   for (int side : {-1, +1}) {
     out.seam.push_back(back);
-    for (int k = 0; k < seam; ++k) out.seam.push_back(row(side, k));
+    for (int k = 0; k < seam; ++k) out.seam.push_back(rows.row(side, k));
     out.seam.push_back(front);
   }
   auto& tris = out.mesh.triangles;
-  // the strip (outward normal down): orientation opposite to the legs' use of the row edges
-  tris.push_back({row(-1, 0), back, row(+1, 0)});
-  for (int k = 0; k + 1 < seam; ++k) {
-    tris.push_back({row(-1, k + 1), row(-1, k), row(+1, k)});
-    tris.push_back({row(-1, k + 1), row(+1, k), row(+1, k + 1)});
-  }
-  tris.push_back({front, row(-1, seam - 1), row(+1, seam - 1)});
-  auto quad = [&](int a, int b, int c, int d, bool clockwise) {  // a, b on the upper ring, c below b, d below a
-    if (clockwise) {
-      tris.push_back({a, b, c});
-      tris.push_back({a, c, d});
-    } else {
-      tris.push_back({a, c, b});
-      tris.push_back({a, d, c});
-    }
-  };
+  add_gusset_strip(rows, back, front, tris);
   for (int ring = 0; ring + 1 < pp.waist_rings; ++ring)
     for (int i = 0; i < around; ++i) {
       const int j = (i + 1) % around;
-      quad(ring * around + i, ring * around + j, (ring + 1) * around + j, (ring + 1) * around + i, true);
+      add_quad(ring * around + i, ring * around + j, (ring + 1) * around + j, (ring + 1) * around + i, true, tris);
     }
-  // legs: right (side −1, clockwise rings) and left (side +1, counter-clockwise rings)
-  auto leg_radii = [&](double z) -> Eigen::Vector2d {
-    const double top = pp.crotch_height - pp.transition;
-    if (z >= top) return pp.thigh_radii;
-    if (z >= pp.knee_height) {
-      const double s = (top - z) / (top - pp.knee_height);
-      return (1 - s) * pp.thigh_radii + s * pp.knee_radii;
-    }
-    const double s = (pp.knee_height - z) / (pp.knee_height - pp.hem_height);
-    return (1 - s) * pp.knee_radii + s * pp.hem_radii;
-  };
   for (int side : {-1, +1}) {
     std::vector<int> top;  // front centre → lateral arc → back centre → seam back to front
     for (int i = 0; i <= half; ++i) top.push_back(crotch_ring + (side < 0 ? i : (around - i) % around));
-    for (int k = 0; k < seam; ++k) top.push_back(row(side, k));
-    // arclength fraction of each top node around the D shape
-    std::vector<double> frac(leg_ring, 0.0);
-    double total = 0.0;
-    for (int m = 0; m < leg_ring; ++m) {
-      frac[m] = total;
-      total += (x[top[(m + 1) % leg_ring]] - x[top[m]]).head<2>().norm();
-    }
-    std::vector<int> prev = top;
-    for (int ring = 1; ring <= pp.leg_rings; ++ring) {
-      const double z = pp.crotch_height - (pp.crotch_height - pp.hem_height) * ring / pp.leg_rings;
-      const double w = smoothstep((pp.crotch_height - z) / pp.transition);
-      const Eigen::Vector2d rad = leg_radii(z);
-      std::vector<int> cur;
-      for (int m = 0; m < leg_ring; ++m) {
-        const double phi = side * 2 * std::numbers::pi * frac[m] / total;  // right: clockwise
-        const Vec3 ellipse(rad.x() * std::cos(phi), side * pp.leg_y + rad.y() * std::sin(phi), z);
-        Vec3 d = x[top[m]];
-        d.z() = z;
-        cur.push_back(static_cast<int>(x.size()));
-        x.push_back((1 - w) * d + w * ellipse);
-      }
-      for (int m = 0; m < leg_ring; ++m) {
-        const int n = (m + 1) % leg_ring;
-        quad(prev[m], prev[n], cur[n], cur[m], side < 0);
-      }
-      prev = cur;
-    }
-    (side < 0 ? out.right_hem : out.left_hem) = prev;
+    for (int k = 0; k < seam; ++k) top.push_back(rows.row(side, k));
+    (side < 0 ? out.right_hem : out.left_hem) = add_leg(pp, side, top, x, tris);
   }
   cloth::ClothMesh& mesh = out.mesh;
   mesh.positions.resize(3, static_cast<Eigen::Index>(x.size()));
   for (std::size_t i = 0; i < x.size(); ++i) mesh.positions.col(static_cast<Eigen::Index>(i)) = x[i];
-  // orientation: the construction is consistent; make it outward (checked on a waist triangle)
-  {
-    const auto& t = tris[static_cast<std::size_t>(2 * seam)];  // the first waist triangle
-    const Vec3 n = (x[t[1]] - x[t[0]]).cross(x[t[2]] - x[t[0]]);
-    const Vec3 c = (x[t[0]] + x[t[1]] + x[t[2]]) / 3.0;
-    if (n.dot(Vec3(c.x() - pp.seat_x, c.y(), 0.0)) < 0)
-      for (auto& tri : tris) std::swap(tri[1], tri[2]);
-  }
-  // pattern: each triangle's own shape; warp (u) down the legs, weft (v) around, u × v outward
+  orient_outward(pp, x, static_cast<std::size_t>(2 * seam), tris);  // after the gusset strip's 2 × seam triangles
+  // pattern: each triangle's own shape; warp (u) down the legs, weft (v) around, u × v outward.
+  // Inline on purpose: in a function of its own the compiler fuses other multiply-adds (GCC's
+  // default -ffp-contract=fast), the corners change in their last bits and the pants' results with them.
   for (const auto& t : tris) {
     const Vec3 p0 = x[t[0]], e1 = x[t[1]] - p0, e2 = x[t[2]] - p0;
     const Vec3 n = e1.cross(e2).normalized();
