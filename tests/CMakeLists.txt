@@ -28,6 +28,7 @@ predyn_test(test_passive_torque SOURCES dynamics/test_passive_torque.cpp LIBS pr
 predyn_test(test_hand SOURCES dynamics/test_hand.cpp LIBS predyn::hand predyn::ocp)
 predyn_test(test_muscles SOURCES dynamics/test_muscles.cpp LIBS predyn::muscles predyn::ocp)
 predyn_test(test_cloth SOURCES dynamics/test_cloth.cpp LIBS predyn::cloth predyn::ocp)
+predyn_test(test_cloth_threads SOURCES dynamics/test_cloth_threads.cpp LIBS predyn::cloth predyn::ocp)
 # ocp/
 predyn_test(test_ocp SOURCES ocp/test_ocp.cpp LIBS predyn::ocp)
 # solvers/

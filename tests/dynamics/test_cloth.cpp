@@ -7,19 +7,15 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <numbers>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "dynamics/cloth/elements.hpp"
 #include "dynamics/cloth/ellipsoid.hpp"
-#include "dynamics/cloth/helper_thread.hpp"
 #include "dynamics/cloth/mesh.hpp"
 #include "dynamics/cloth/simulator.hpp"
 #include "ocp/derivative_checker.hpp"
@@ -1146,109 +1142,4 @@ TEST(ClothFriction, KrylovAndPredictorOptionsKeepTheCapstanLaw) {
   EXPECT_NEAR(t2_fast / t2_plain, 1.0, 1e-3);
   EXPECT_NEAR(t2_fast / t1 / std::exp(mu * std::numbers::pi), 1.0, 0.05);
   EXPECT_LT(fast.factorizations, plain.factorizations);
-}
-
-// ---- the second thread (SolverOptions::threads, helper_thread.hpp) ----
-
-// Every element is computed once and consumed once, in order, with the results its kernel wrote
-// — for counts below, at and above a batch and the ring, on the same pipeline again and again
-// (the ring's flags must not leak from one run into the next), with the helper and without.
-TEST(ClothThreads, TheOrderedPipelineConsumesEveryElementOnceInOrder) {
-  HelperThread helper;
-  OrderedPipeline<16, 8> pipeline;
-  std::vector<long> ring(OrderedPipeline<16, 8>::slots);
-  for (HelperThread* h : {&helper, static_cast<HelperThread*>(nullptr)})
-    for (int count : {0, 1, 15, 16, 17, 128, 129, 1000, 5003, 1000}) {
-      int next = 0;
-      bool in_order = true;
-      auto compute = [&](int k, int s) { ring[s] = 7L * k + 3; };
-      auto consume = [&](int k, int s) {
-        in_order = in_order && k == next && ring[s] == 7L * k + 3;
-        ++next;
-      };
-      pipeline.run(h, count, compute, consume);
-      EXPECT_TRUE(in_order) << "count " << count;
-      EXPECT_EQ(next, count);
-    }
-}
-
-// An exception on either thread reaches the caller once both parts have ended, and the helper
-// and the pipeline work again afterwards (no thread left waiting).
-TEST(ClothThreads, AnExceptionOnEitherThreadReachesTheCaller) {
-  HelperThread helper;
-  for (int thrower : {0, 1}) {
-    auto task = [&](int part) {
-      if (part == thrower) throw std::runtime_error("part " + std::to_string(part));
-    };
-    EXPECT_THROW(helper.fork_join(task), std::runtime_error) << "part " << thrower;
-  }
-  OrderedPipeline<16, 8> pipeline;
-  std::vector<int> ring(OrderedPipeline<16, 8>::slots);
-  auto compute = [&](int k, int s) { ring[s] = k; };
-  int consumed = 0;
-  auto failing = [&](int k, int s) {
-    if (k == 300) throw std::runtime_error("consume");
-    consumed += ring[s] == k;
-  };
-  EXPECT_THROW(pipeline.run(&helper, 1000, compute, failing), std::runtime_error);
-  EXPECT_EQ(consumed, 300);
-  auto counting = [&](int k, int s) { consumed += ring[s] == k; };
-  consumed = 0;
-  pipeline.run(&helper, 1000, compute, counting);
-  EXPECT_EQ(consumed, 1000);
-  // a kernel that throws on the helper: the caller's kernels wait (up to 2 s) until it has, so
-  // that the helper surely takes part; the caller must then stop waiting for the helper's batch
-  const std::thread::id caller = std::this_thread::get_id();
-  std::atomic<bool> thrown{false};
-  auto throwing_on_helper = [&](int k, int s) {
-    if (std::this_thread::get_id() != caller) {
-      thrown = true;
-      throw std::runtime_error("helper kernel");
-    }
-    for (int w = 0; w < 2000 && !thrown; ++w) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    ring[s] = k;
-  };
-  std::atomic<bool> returned{false};
-  std::thread watchdog([&] {  // a hang fails here at once, not at ctest's timeout
-    for (int w = 0; w < 20000 && !returned; ++w) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (!returned) {
-      std::fprintf(stderr, "the pipeline hung after its helper threw\n");
-      std::abort();
-    }
-  });
-  EXPECT_THROW(pipeline.run(&helper, 1000, throwing_on_helper, counting), std::runtime_error);
-  returned = true;
-  watchdog.join();
-  EXPECT_TRUE(thrown);
-  consumed = 0;
-  pipeline.run(&helper, 1000, compute, counting);
-  EXPECT_EQ(consumed, 1000);
-}
-
-// The same sleeve on one thread and on two gives the same numbers to the bit: the kernels are
-// summed in element order either way, and the CG product sums each row in one order.
-TEST(ClothThreads, TwoThreadsGiveTheSameNumbersToTheBit) {
-  auto run = [](int threads) {
-    ClothModel model = small_sleeve(NodeRule::in_plane);
-    flex_forearm_to(model, 20.0);
-    model.solver.threads = threads;
-    model.solver.krylov_iterations = 10;  // the row-gather product too
-    model.solver.factorization = Factorization::supernodal;
-    ClothSimulator sim(model);
-    std::vector<double> torques;
-    for (int k = 0; k < 6; ++k) sim.step_to(0.0);
-    for (int k = 1; k <= 8; ++k) {
-      sim.step_to(0.125 * k);
-      torques.push_back(sim.resisting_torque(1, Vec3::Zero(), Vec3::UnitZ()));
-    }
-    return std::pair{Mat3X(sim.positions()), torques};
-  };
-  const auto [x1, t1] = run(1);
-  const auto [x2, t2] = run(2);
-  EXPECT_EQ((x1 - x2).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ(t1, t2);
-  EXPECT_GT(std::abs(t1.back()), 1e-4);  // the forearm did move the sleeve
-  ClothModel bad = small_sleeve(NodeRule::in_plane);
-  bad.solver.threads = 3;
-  EXPECT_THROW(ClothSimulator{bad}, std::invalid_argument);
 }
