@@ -64,3 +64,4 @@ set_tests_properties(test_consumer PROPERTIES TIMEOUT 900)
 # the layers of docs/architecture.md: every #include stays within what its layer may include
 add_test(NAME test_architecture_layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
                                                ${PROJECT_SOURCE_DIR})
+predyn_test(test_command_checks SOURCES cli/test_command_checks.cpp LIBS predyn::cli)

@@ -20,8 +20,13 @@ struct ClothCommandOptions {
   int threads = 0;       ///< 1 or 2 threads per evaluation; 0: the scenario's (2 on a machine with ≥ 2 cores)
 };
 
-/// Exit status: 0 done; 1 a step failed to converge (message names time, residual and worst node;
-/// the steps and frames computed so far are written); bad input throws InputError (→ 2, nothing written).
+/// Before the run, creating nothing, the output folder is checked and that no output replaces the
+/// garment file or a file it names (InputError "--out: ..."). A result that is not finite (a row of
+/// steps.csv, a frame, a summary number) ends the run like a failed step.
+/// Exit status: 0 done; 1 a step failed to converge (message names time, residual and worst node)
+/// or a result is not finite (message names the file, line and column, or the frame's array and
+/// node); the steps and frames computed so far are written; bad input throws InputError (→ 2,
+/// nothing written).
 int run_cloth(const ClothCommandOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace predyn

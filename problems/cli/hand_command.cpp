@@ -11,6 +11,7 @@
 #include "dynamics/points.hpp"
 #include "problems/cli/solve_command.hpp"
 #include "problems/common/atomic_file.hpp"
+#include "problems/common/output_checks.hpp"
 #include "problems/common/problem_file.hpp"
 #include "problems/hand/hand_grasp.hpp"
 #include "problems/tasks.hpp"
@@ -34,12 +35,44 @@ std::string one_line(const char* what) {
 /// The torque limit in the direction of τ (|τ_min| for τ < 0, τ_max otherwise).
 double limit_toward(const Joint& j, double tau) { return tau < 0.0 ? -j.tau_min : j.tau_max; }
 
-std::filesystem::path prepare_dir(const std::string& out_dir) {
-  const std::filesystem::path dir = out_dir.empty() ? std::filesystem::path("results/hand") : std::filesystem::path(out_dir);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create the output directory '{}': {}", dir.string(), ec.message()));
-  return dir;
+/// The files a command writes into `dir`, by name.
+std::vector<std::string> output_paths(const std::filesystem::path& dir, std::initializer_list<const char*> names) {
+  std::vector<std::string> paths;
+  for (const char* n : names) paths.push_back((dir / n).string());
+  return paths;
+}
+
+/// Before any work, creating nothing: `dir` can take the outputs, and none of them replaces an input.
+void check_outputs(const std::filesystem::path& dir, const std::vector<std::string>& outputs,
+                   const std::vector<InputFile>& inputs) {
+  check_output_folder(dir.string());
+  check_outputs_are_not_inputs(outputs, inputs);
+}
+
+/// The hand description (and the model it names) and the other input files of torques and forces.
+std::vector<InputFile> hand_inputs(const HandCommandOptions& o, std::vector<InputFile> others) {
+  std::vector<InputFile> inputs =
+      yaml_file_and_the_files_it_names(o.hand_file.empty() ? default_hand_file() : o.hand_file, "hand");
+  for (InputFile& f : others) inputs.push_back(std::move(f));
+  return inputs;
+}
+
+/// One output: its path and its text.
+struct OutputFile {
+  std::string path, text;
+};
+
+/// Creates the folder (only once the work is done) and writes the outputs atomically, in order.
+void write_outputs(const std::filesystem::path& dir, const std::vector<OutputFile>& files) {
+  create_output_folder(dir.string());
+  for (const OutputFile& f : files) write_file_atomically(f.path, f.text);
+}
+
+/// Prints the non-finite result found (if any) and gives the exit status: 1 then, else `status`.
+int finite_or_fail(const std::optional<std::string>& non_finite, int status, std::ostream& err) {
+  if (!non_finite) return status;
+  err << "predyn: error: " << one_line(non_finite->c_str()) << " (the files are written for inspection)\n";
+  return 1;
 }
 
 /// posture.csv: every joint frame origin (bones are drawn parent → child), every contact with its
@@ -108,6 +141,7 @@ struct ForcesOutcome {
   std::string csv;
   std::vector<Load> shown;
   bool ok = false;
+  bool undetermined = false;  ///< a singular recursion: forces.csv holds nan for the forces it could not determine
   std::string verdict;
 };
 
@@ -157,6 +191,7 @@ ForcesOutcome recursion_forces(HandStatics& st, const VecX& tau, ordered_json& j
   j["normal_forces"] = fj;
   j["pulling_contacts"] = negative;  // a negative normal force would pull on the object
   r.ok = rep.reproducible;
+  r.undetermined = rep.singular;
   r.verdict = recursion_verdict(rep, hand, negative);
   return r;
 }
@@ -428,6 +463,9 @@ int run_hand_torques(const HandCommandOptions& o, std::ostream& out, std::ostrea
     HandStatics st(*hand);
     st.set_posture(q);
     const std::vector<Load> loads = read_loads(o.loads_file, st);
+    const std::filesystem::path dir = o.out_dir.empty() ? std::filesystem::path("results/hand") : std::filesystem::path(o.out_dir);
+    const std::vector<std::string> paths = output_paths(dir, {"torques.csv", "posture.csv", "summary.json"});
+    check_outputs(dir, paths, hand_inputs(o, {{o.posture_file, "posture"}, {o.loads_file, "loads"}}));
     VecX tau(hand->nq());
     st.torques(loads, tau);  // Eq. 11
 
@@ -455,17 +493,17 @@ int run_hand_torques(const HandCommandOptions& o, std::ostream& out, std::ostrea
     j["max_torque_ratio"] = {{"joint", hand->model().joints[worst].name}, {"ratio", worst_ratio}};
     j["loads"] = loads.size();
 
-    const auto dir = prepare_dir(o.out_dir);
-    const std::string csv = torques_csv(*hand, tau), pcsv = posture_csv(st, loads), js = j.dump(2) + "\n";
-    write_file_atomically((dir / "torques.csv").string(), csv);
-    write_file_atomically((dir / "posture.csv").string(), pcsv);
-    write_file_atomically((dir / "summary.json").string(), js);
+    const std::string csv = torques_csv(*hand, tau), pcsv = posture_csv(st, loads);
+    std::optional<std::string> non_finite = non_finite_in_table(paths[0], csv);
+    if (!non_finite) non_finite = non_finite_in_table(paths[1], pcsv);
+    if (!non_finite) non_finite = non_finite_in_json(paths[2], j);
+    write_outputs(dir, {{paths[0], csv}, {paths[1], pcsv}, {paths[2], j.dump(2) + "\n"}});
     if (!o.quiet) {
       out << torque_table(*hand, tau);
       out << fmt::format("largest tau/limit: {:.3f} at {}; wrote {}/torques.csv, posture.csv, summary.json\n",
                          worst_ratio, hand->model().joints[worst].name, dir.string());
     }
-    return 0;
+    return finite_or_fail(non_finite, 0, err);
   } catch (const std::exception& e) {
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;
@@ -477,6 +515,10 @@ int run_hand_forces(const HandCommandOptions& o, std::ostream& out, std::ostream
     const auto hand = load_hand(o.hand_file.empty() ? default_hand_file() : o.hand_file);
     const VecX q = read_posture(o.posture_file, *hand);
     const VecX tau = read_torques_csv(o.torques_file, *hand);
+    const std::filesystem::path dir = o.out_dir.empty() ? std::filesystem::path("results/hand") : std::filesystem::path(o.out_dir);
+    const std::vector<std::string> paths = output_paths(dir, {"forces.csv", "posture.csv", "summary.json"});
+    check_outputs(dir, paths,
+                  hand_inputs(o, {{o.posture_file, "posture"}, {o.torques_file, "torques"}, {o.contacts_file, "contact set"}}));
     HandStatics st(*hand);
     st.set_posture(q);
 
@@ -490,14 +532,15 @@ int run_hand_forces(const HandCommandOptions& o, std::ostream& out, std::ostream
                                                                       : least_squares_forces(o, st, tau, j);
     j["verdict"] = f.verdict;
     j["exact_and_unique"] = f.ok;
-    const auto dir = prepare_dir(o.out_dir);
-    const std::string pcsv = posture_csv(st, f.shown), js = j.dump(2) + "\n";
-    write_file_atomically((dir / "forces.csv").string(), f.csv);
-    write_file_atomically((dir / "posture.csv").string(), pcsv);
-    write_file_atomically((dir / "summary.json").string(), js);
+    const std::string pcsv = posture_csv(st, f.shown);
+    // a singular recursion leaves the forces it could not determine nan, by design (exit 1 already)
+    std::optional<std::string> non_finite = f.undetermined ? std::nullopt : non_finite_in_table(paths[0], f.csv);
+    if (!non_finite) non_finite = non_finite_in_table(paths[1], pcsv);
+    if (!non_finite) non_finite = non_finite_in_json(paths[2], j);
+    write_outputs(dir, {{paths[0], f.csv}, {paths[1], pcsv}, {paths[2], j.dump(2) + "\n"}});
     if (!o.quiet) out << f.csv;
     (f.ok ? out : err) << (f.ok ? "" : "predyn: ") << f.verdict << fmt::format("; wrote {}/forces.csv, posture.csv, summary.json\n", dir.string());
-    return f.ok ? 0 : 1;
+    return finite_or_fail(non_finite, f.ok ? 0 : 1, err);
   } catch (const std::exception& e) {
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;
@@ -512,8 +555,15 @@ int run_hand_grasp(const std::string& path, const std::string& out_dir, bool qui
     o.quiet = quiet;
     const std::filesystem::path dir = out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(path).stem()
                                                       : std::filesystem::path(out_dir);
-    const auto made = prepare_dir(dir.string());
-    const solvers::SolveResult r = solvers::solve(*lp.problem, o);
+    const std::vector<std::string> paths =
+        output_paths(dir, {"solution.csv", "summary.json", "grasp.json", "grasp_torques.csv", "posture.csv"});
+    check_outputs(dir, paths, problem_file_inputs(lp));
+    solvers::SolveResult r;
+    try {
+      r = solvers::solve(*lp.problem, o);
+    } catch (const std::invalid_argument& e) {  // options the solver rejects: point at the solver section
+      throw InputError(lp.path, lp.solver_line, lp.solver_column, fmt::format("solver settings: {}", e.what()));
+    }
     const bool solved = solvers::succeeded(r.status);
 
     // the grasp at the solution: posture, forces, and an independent check of what the terms imposed
@@ -531,19 +581,21 @@ int run_hand_grasp(const std::string& path, const std::string& out_dir, bool qui
     const ordered_json g =
         grasp_json(path, solved, r.objective, *setup, q, k, net_force.norm(), net_moment.norm(), quality, t);
 
-    write_file_atomically((made / "solution.csv").string(), solution_csv(lp, r.x));
-    write_file_atomically((made / "summary.json").string(), summary_json(lp, o, r));
-    write_file_atomically((made / "grasp.json").string(), g.dump(2) + "\n");
-    write_file_atomically((made / "grasp_torques.csv").string(), torques_csv(hand, tau));
-    write_file_atomically((made / "posture.csv").string(), posture_csv(st, k.loads));
+    const std::string csv = solution_csv(lp, r.x), tcsv = torques_csv(hand, tau), pcsv = posture_csv(st, k.loads);
+    // friction use is infinite where a contact does not push (min_normal_force_N <= 0 says so)
+    std::optional<std::string> non_finite = solution_csv_non_finite(lp, paths[0], csv);
+    if (!non_finite) non_finite = non_finite_in_json(paths[2], g, {"/checks/max_tangential_over_normal", "/checks/min_normal_force_N"});
+    if (!non_finite) non_finite = non_finite_in_table(paths[3], tcsv);
+    if (!non_finite) non_finite = non_finite_in_table(paths[4], pcsv);
+    write_outputs(dir, {{paths[0], csv}, {paths[1], summary_json(lp, o, r)}, {paths[2], g.dump(2) + "\n"}, {paths[3], tcsv}, {paths[4], pcsv}});
     if (!quiet) out << torque_table(hand, tau);
     (solved ? out : err) << fmt::format(
         "{}{} {}: {} iterations, {:.3f} s; largest tau/limit {:.3f} at {}; grasp quality sigma_min {:.3g}, epsilon {:.3g}; "
         "equilibrium residual {:.1e} N, {:.1e} N m; friction use <= {:.3f} of mu; wrote {}/grasp.json\n",
         solved ? "" : "predyn: ", solved ? "solved" : "FAILED to solve", path, r.iterations, r.wall_time, t.worst_ratio,
         hand.model().joints[t.worst].name, quality.sigma_min, quality.eps.epsilon, net_force.norm(), net_moment.norm(),
-        k.worst_friction / setup->friction, made.string());
-    return solved ? 0 : 1;
+        k.worst_friction / setup->friction, dir.string());
+    return finite_or_fail(non_finite, solved ? 0 : 1, err);
   } catch (const std::exception& e) {
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;

@@ -12,16 +12,10 @@
 #include "dynamics/whole_body.hpp"
 #include "problems/common/atomic_file.hpp"
 #include "problems/common/motion_csv.hpp"
+#include "problems/common/output_checks.hpp"
 
 namespace predyn {
 namespace {
-
-/// The output would silently replace an input (e.g. `--out walk.csv --motion walk.csv`): refuse.
-void check_not_an_input(const std::string& out_path, const std::string& input_path, const char* what) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(out_path, input_path, ec) && !ec)
-    throw std::runtime_error(fmt::format("the output file '{}' is the {} file: choose another --out", out_path, what));
-}
 
 /// Error messages must fit on one line (some come from libraries and may contain newlines).
 std::string one_line(const char* what) {
@@ -35,11 +29,13 @@ std::string one_line(const char* what) {
 
 int run_inverse_dynamics(const std::string& model_path, const std::string& motion_path, const std::string& out_path,
                          std::ostream& err) {
+  std::optional<std::string> non_finite;
   try {
-    check_not_an_input(out_path, motion_path, "motion");
-    check_not_an_input(out_path, model_path, "model");
+    // the output would silently replace an input (e.g. `--out walk.csv --motion walk.csv`): refuse
+    check_outputs_are_not_inputs({out_path}, {{motion_path, "motion"}, {model_path, "model"}});
     const Model model = load_model(model_path);
     const Motion motion = read_motion_csv(motion_path, model);
+    check_output_file(out_path);
 
     const int nq = model.nq;
     const Eigen::Index n = motion.q.rows();
@@ -54,6 +50,7 @@ int run_inverse_dynamics(const std::string& model_path, const std::string& motio
     VecX q(nq), qd(nq), qdd(nq);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     int no_zmp = 0;
+    std::vector<char> flight(static_cast<std::size_t>(n), 0);  // per sample: no vertical ground force
     for (Eigen::Index s = 0; s < n; ++s) {
       q = motion.q.row(s).transpose();
       qd = motion.qd.row(s).transpose();
@@ -67,22 +64,32 @@ int run_inverse_dynamics(const std::string& model_path, const std::string& motio
         out.row(s).segment(nq + 1, 2) = zmp(model, data).transpose();
       } else {
         out(s, nq + 1) = out(s, nq + 2) = nan;
+        flight[static_cast<std::size_t>(s)] = 1;
         ++no_zmp;
       }
       out.row(s).tail(3) = (data.e_total.head<3>() / data.e_total[3]).transpose();
     }
 
-    write_file_atomically(out_path, format_csv(header, out));
+    // every cell must be finite but the ZMP of the samples without a vertical ground force
+    const std::string csv = format_csv(header, out);
+    non_finite = non_finite_in_table(out_path, csv, ',', 1, [&](std::size_t row, const std::string& column) {
+      return (column == "zmp_x" || column == "zmp_y") && flight[row - 1];
+    });
+    write_file_atomically(out_path, csv);
     if (no_zmp > 0)
       err << fmt::format(
           "predyn: warning: {} of {} samples have a vertical ground force <= 0 (flight or free fall);"
           " their zmp_x, zmp_y are nan\n",
           no_zmp, n);
-    return 0;
   } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;
   }
+  if (non_finite) {
+    err << "predyn: error: " << *non_finite << " (the file is written for inspection)\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace predyn

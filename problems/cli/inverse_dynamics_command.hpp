@@ -19,12 +19,17 @@ namespace predyn {
 /// ground reaction. Where the vertical ground force m (c̈_z − g_z) is ≤ 0 (flight, free fall) the ZMP is
 /// undefined: zmp_x and zmp_y are written as `nan` and one warning line counts those samples.
 ///
+/// Those ZMP cells are the only ones allowed to be non-finite: any other non-finite cell (e.g. τ of a
+/// motion whose numbers overflow) is a failed check.
+///
 /// @param err  receives diagnostics: on failure exactly one line `predyn: error: <message>` (the
-///             message carries file:line:column for input errors); on success at most one
-///             `predyn: warning: ...` line.
-/// @return 0 on success; 2 on any error (bad model or motion file, unwritable output, `out_path`
-///         naming an input file), in which case `out_path` is not created, or keeps its previous
-///         contents untouched.
+///             message carries file:line:column for input errors, file:line and column for a
+///             non-finite result); at most one `predyn: warning: ...` line before it.
+/// @return 0 on success; 1 when a written cell that must be finite is not (the file is written,
+///         the message names its line, row and column); 2 on bad input (bad model or motion file,
+///         an output that is a folder or whose folder is missing or not writable — checked before
+///         any computation — or `out_path` naming an input file), in which case `out_path` is not
+///         created, or keeps its previous contents untouched.
 int run_inverse_dynamics(const std::string& model_path, const std::string& motion_path, const std::string& out_path,
                          std::ostream& err);
 

@@ -11,6 +11,7 @@
 #include "dynamics/muscles/muscle_io.hpp"
 #include "problems/common/atomic_file.hpp"
 #include "problems/common/motion_csv.hpp"
+#include "problems/common/output_checks.hpp"
 
 namespace predyn {
 namespace {
@@ -37,12 +38,23 @@ std::string flag_names(std::uint8_t f) {
 }  // namespace
 
 int run_muscles(const MusclesCommandOptions& o, std::ostream& out, std::ostream& err) {
+  std::optional<std::string> non_finite;
   try {
     const Model model = load_model(o.model);
     const muscles::MuscleSet set = muscles::load_muscles(o.muscles, model);
     const Motion motion = read_motion_csv(o.motion, model);
     if (o.via_points_per_arc < 0 || o.via_points_per_arc > 1000)
       throw std::invalid_argument(fmt::format("--via-points must be in [0, 1000], got {}", o.via_points_per_arc));
+    // before the evaluation, creating nothing: the folder can take the files, which replace no input
+    const std::filesystem::path dir(o.out_dir);
+    std::vector<std::string> paths;
+    for (const char* f : {"lengths.csv", "moment_arms.csv", "pull.csv", "paths.csv", "skeleton.csv", "status.csv"})
+      paths.push_back((dir / f).string());
+    check_output_folder(o.out_dir);
+    std::vector<InputFile> inputs = yaml_file_and_the_files_it_names(o.model, "model");
+    for (InputFile& f : yaml_file_and_the_files_it_names(o.muscles, "muscle")) inputs.push_back(std::move(f));
+    inputs.push_back({o.motion, "motion"});
+    check_outputs_are_not_inputs(paths, inputs);
 
     const Eigen::Index n = motion.q.rows();
     const int nl = static_cast<int>(set.lines.size());
@@ -56,7 +68,7 @@ int run_muscles(const MusclesCommandOptions& o, std::ostream& out, std::ostream&
       for (const char* end : {"origin", "insertion"})
         for (const char* c : {"x", "y", "z"}) pull_header.push_back(fmt::format("{}:{}_{}", line.name, end, c));
     MatX lengths(n, nl + 1), arms(n, set.total_arms + 1), pulls(n, 6 * nl + 1);
-    std::string paths = "frame,time,line,point,x,y,z\n", skeleton = "frame,time,joint,parent,x,y,z\n",
+    std::string path_points = "frame,time,line,point,x,y,z\n", skeleton = "frame,time,joint,parent,x,y,z\n",
                 status = "frame,time,line,flags\n";
     Data data(model);
     muscles::MuscleData md(set);
@@ -81,8 +93,8 @@ int run_muscles(const MusclesCommandOptions& o, std::ostream& out, std::ostream&
         poly.clear();
         muscles::path_polyline(set, md, l, o.via_points_per_arc, poly);
         for (std::size_t i = 0; i < poly.size(); ++i)
-          paths += fmt::format("{},{:.6g},{},{},{:.6f},{:.6f},{:.6f}\n", s, t, set.lines[l].name, i, poly[i].x(),
-                               poly[i].y(), poly[i].z());
+          path_points += fmt::format("{},{:.6g},{},{},{:.6f},{:.6f},{:.6f}\n", s, t, set.lines[l].name, i, poly[i].x(),
+                                     poly[i].y(), poly[i].z());
         if (md.status[l] != 0) {
           ++flagged;
           status += fmt::format("{},{:.6g},{},{}\n", s, t, set.lines[l].name, flag_names(md.status[l]));
@@ -99,26 +111,28 @@ int run_muscles(const MusclesCommandOptions& o, std::ostream& out, std::ostream&
         for (int ob : line.span_obstacle) spans += ob >= 0;
     }
 
-    // Everything is computed before anything is written: bad input leaves no partial output.
-    std::filesystem::create_directories(o.out_dir);
-    const std::filesystem::path dir(o.out_dir);
-    write_file_atomically((dir / "lengths.csv").string(), format_csv(length_header, lengths));
-    write_file_atomically((dir / "moment_arms.csv").string(), format_csv(arm_header, arms));
-    write_file_atomically((dir / "pull.csv").string(), format_csv(pull_header, pulls));
-    write_file_atomically((dir / "paths.csv").string(), paths);
-    write_file_atomically((dir / "skeleton.csv").string(), skeleton);
-    write_file_atomically((dir / "status.csv").string(), status);
+    // Everything is computed before anything is written: bad input leaves no partial output. Every
+    // number must be finite (status.csv's flags are text: the special wraps are reported there).
+    const std::vector<std::string> texts{format_csv(length_header, lengths), format_csv(arm_header, arms),
+                                         format_csv(pull_header, pulls), path_points, skeleton, status};
+    for (std::size_t f = 0; f < texts.size() && !non_finite; ++f) non_finite = non_finite_in_table(paths[f], texts[f]);
+    create_output_folder(o.out_dir);
+    for (std::size_t f = 0; f < texts.size(); ++f) write_file_atomically(paths[f], texts[f]);
     out << fmt::format(
         "muscles: {} action lines ({} moment arms) over {} frames, {:.1f} us per frame ({:.0f} frames/s), "
         "{:.0f}% of obstacle spans wrapped, {} line-frames flagged (status.csv); wrote {}/\n",
         nl, set.total_arms, n, 1e6 * eval_seconds / static_cast<double>(n),
         static_cast<double>(n) / std::max(eval_seconds, 1e-12), spans > 0 ? 100.0 * engaged / spans : 0.0, flagged,
         o.out_dir);
-    return 0;
   } catch (const std::exception& e) {
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;
   }
+  if (non_finite) {
+    err << "predyn: error: " << one_line(non_finite->c_str()) << " (the files are written for inspection)\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace predyn

@@ -24,8 +24,11 @@ struct MusclesCommandOptions {
 ///                    floating via points (world, m), for display
 ///   skeleton.csv     frame, time, joint, parent, x, y, z: joint frame origins (for display)
 ///   status.csv       frame, time, line, flags: wraps that were resolved specially (wrapping.hpp)
-/// Prints one summary line to `out`. Nothing is written on bad input.
-/// @return 0 on success; 2 on bad input (message `predyn: error: file:line:column: ...` on `err`).
+/// Prints one summary line to `out`. Nothing is written on bad input, which includes an output folder
+/// that cannot be used and an output that would replace an input (checked before the evaluation).
+/// @return 0 on success; 1 when a written number is not finite (every file is written, the message
+///         names the file, line and column; status.csv's flags are text, not numbers); 2 on bad
+///         input (message `predyn: error: file:line:column: ...` on `err`).
 int run_muscles(const MusclesCommandOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace predyn

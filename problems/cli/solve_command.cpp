@@ -13,6 +13,7 @@
 #include "ocp/nlp_check.hpp"
 #include "problems/common/atomic_file.hpp"
 #include "problems/common/motion_csv.hpp"
+#include "problems/common/output_checks.hpp"
 #include "problems/tasks.hpp"
 
 namespace predyn {
@@ -29,6 +30,10 @@ std::string one_line(const char* what) {
 }
 
 const char* hessian_name(solvers::HessianMode h) { return h == solvers::HessianMode::Exact ? "exact" : "lbfgs"; }
+
+/// summary.json as a document (summary_json dumps it).
+nlohmann::ordered_json summary_document(const LoadedProblem& lp, const solvers::SolverOptions& o,
+                                        const solvers::SolveResult& r);
 
 }  // namespace
 
@@ -68,7 +73,32 @@ std::string solution_csv(const LoadedProblem& lp, const Eigen::VectorXd& x) {
   return format_csv(header, rows);
 }
 
+std::optional<std::string> solution_csv_non_finite(const LoadedProblem& lp, const std::string& file,
+                                                   const std::string& csv) {
+  // solution_csv writes outputs.samples rows per phase, in phase order
+  std::vector<std::vector<std::string>> own(lp.phases.size());
+  for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) own[p] = solution_columns(lp, p);
+  const std::size_t S = static_cast<std::size_t>(lp.outputs.samples);
+  return non_finite_in_table(file, csv, ',', 1, [&](std::size_t row, const std::string& column) {
+    const std::vector<std::string>& cols = own[std::min((row - 1) / S, own.size() - 1)];
+    return column != "time" && column != "phase" && std::find(cols.begin(), cols.end(), column) == cols.end();
+  });
+}
+
+std::vector<InputFile> problem_file_inputs(const LoadedProblem& lp) {
+  std::vector<InputFile> inputs = yaml_file_and_the_files_it_names(lp.path, "problem");
+  inputs.push_back({lp.model_path, "model"});
+  return inputs;
+}
+
 std::string summary_json(const LoadedProblem& lp, const solvers::SolverOptions& o, const solvers::SolveResult& r) {
+  return summary_document(lp, o, r).dump(2) + "\n";
+}
+
+namespace {
+
+nlohmann::ordered_json summary_document(const LoadedProblem& lp, const solvers::SolverOptions& o,
+                                        const solvers::SolveResult& r) {
   using nlohmann::ordered_json;
   ordered_json j;
   j["status"] = solvers::succeeded(r.status) ? "solved" : "failed";
@@ -105,8 +135,10 @@ std::string summary_json(const LoadedProblem& lp, const solvers::SolverOptions& 
   }
   j["phases"] = phases;
   j["outputs"] = {{"solution_csv", "solution.csv"}, {"samples_per_phase", lp.outputs.samples}};
-  return j.dump(2) + "\n";
+  return j;
 }
+
+}  // namespace
 
 int run_solve(const std::string& path, const std::string& solver_override, const std::string& hessian_override,
               const std::string& out_dir, bool quiet, std::ostream& err) {
@@ -128,11 +160,11 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     o.quiet = quiet;
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(path).stem() : std::filesystem::path(out_dir);
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec || !std::filesystem::is_directory(dir))
-      throw std::runtime_error(fmt::format("cannot create the output directory '{}': {}", dir.string(),
-                                           ec ? ec.message() : "not a directory"));
+    const std::string csv_path = (dir / "solution.csv").string(), json_path = (dir / "summary.json").string();
+    // Before the solve, creating nothing: the folder can take the results, and they replace no input
+    // (the problem file, its model, an initial-guess solution.csv).
+    check_output_folder(dir.string());
+    check_outputs_are_not_inputs({csv_path, json_path}, problem_file_inputs(lp));
 
     solvers::SolveResult r;
     try {
@@ -140,11 +172,20 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     } catch (const std::invalid_argument& e) {  // options the solver rejects: point at the solver section
       throw InputError(lp.path, lp.solver_line, lp.solver_column, fmt::format("solver settings: {}", e.what()));
     }
-    const std::string csv_path = (dir / "solution.csv").string(), json_path = (dir / "summary.json").string();
-    write_file_atomically(csv_path, solution_csv(lp, r.x));
-    write_file_atomically(json_path, summary_json(lp, o, r));
+    const std::string csv = solution_csv(lp, r.x);
+    nlohmann::ordered_json summary = summary_document(lp, o, r);
+    std::optional<std::string> non_finite = solution_csv_non_finite(lp, csv_path, csv);
+    if (!non_finite) non_finite = non_finite_in_json(json_path, summary);
+    if (non_finite) {
+      summary["status"] = "failed";
+      summary["failure"] = *non_finite;
+    }
+    // Created only now that the solver has accepted its options: bad input leaves no folder behind.
+    create_output_folder(dir.string());
+    write_file_atomically(csv_path, csv);
+    write_file_atomically(json_path, summary.dump(2) + "\n");
     const bool ok = solvers::succeeded(r.status);
-    if (!quiet || !ok)
+    if (!quiet || !ok || non_finite)
       err << fmt::format(
           "predyn: {} {}: {} ({}), objective {:.10g}, max violation {:.3g}{}, {} iterations, {:.3f} s; "
           "wrote {} and {}\n",
@@ -152,7 +193,8 @@ int run_solve(const std::string& path, const std::string& solver_override, const
           r.objective, r.max_violation,
           r.worst_constraint_name.empty() ? "" : " (worst: " + r.worst_constraint_name + ")",
           r.iterations, r.wall_time, csv_path, json_path);
-    return ok ? 0 : 1;
+    if (non_finite) err << "predyn: error: " << one_line(non_finite->c_str()) << '\n';
+    return ok && !non_finite ? 0 : 1;
   } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
     err << "predyn: error: " << one_line(e.what()) << '\n';
     return 2;

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "dynamics/input_error.hpp"
 #include "problems/common/atomic_file.hpp"
+#include "problems/common/output_checks.hpp"
 #include "problems/common/passive_torque_file.hpp"
 #include "problems/walking/walk.hpp"
 #include "problems/walking/walking_file.hpp"
@@ -21,6 +24,28 @@ struct Limits {
          replay = 1e-3;
 };
 
+/// Where a stage file's `model:` value is, 1-based line and column (0, 0 when it cannot be found).
+std::pair<int, int> model_key_position(const std::string& path) {
+  try {
+    const YAML::Node n = YAML::LoadFile(path)["model"];
+    if (n) return {n.Mark().line + 1, n.Mark().column + 1};
+  } catch (const std::exception&) {
+  }
+  return {0, 0};
+}
+
+/// InputError at `other`'s `model:` naming both files and both models, when `other` names another
+/// model than the normal stage file `normal`.
+void check_same_model(const WalkingStageFile& other, const WalkingStageFile& normal) {
+  if (same_file(other.model_path, normal.model_path)) return;
+  const auto [line, column] = model_key_position(other.path);
+  const auto [normal_line, normal_column] = model_key_position(normal.path);
+  throw InputError(other.path, line, column,
+                   fmt::format("model '{}' is not the model '{}' that {}:{}:{} names: the three stage files "
+                               "must name the same model",
+                               other.model_path, normal.model_path, normal.path, normal_line, normal_column));
+}
+
 /// The three stage files of opt.stages_dir into `req` (each stage's transcription and solver) and
 /// the model they name; InputError when a file is wrong or the three do not fit together.
 std::unique_ptr<Model> load_stage_files(const WalkCommandOptions& opt, WalkRequest& req) {
@@ -32,8 +57,8 @@ std::unique_ptr<Model> load_stage_files(const WalkCommandOptions& opt, WalkReque
   if (fi.spec.stage != WalkingStage::Initial || fn.spec.stage != WalkingStage::Normal ||
       ff.spec.stage != WalkingStage::Final)
     throw InputError(opt.stages_dir, 0, 0, "initial.yaml, normal.yaml and final.yaml must declare those stages");
-  if (fi.model_path != fn.model_path || ff.model_path != fn.model_path)
-    throw InputError(fn.path, 0, 0, "the three stage files must name the same model");
+  check_same_model(fi, fn);
+  check_same_model(ff, fn);
   req.normal = fn.spec;
   req.solver = fn.solver;
   req.initial = fi.spec;
@@ -153,14 +178,53 @@ nlohmann::ordered_json walk_summary(const WalkCommandOptions& opt, const WalkReq
   return j;
 }
 
-/// solution.csv, walk.mot (for OpenSim) and summary.json in out_dir, created when missing.
-void write_walk_files(const std::string& out_dir, const WalkingTrajectory& tr, const nlohmann::ordered_json& j) {
-  namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
-  const fs::path o(out_dir);
-  write_walking_solution_csv(tr, (o / "solution.csv").string());
-  write_opensim_mot(tr, (o / "walk.mot").string());
-  write_file_atomically((o / "summary.json").string(), j.dump(2) + "\n");
+/// The files the walk writes: solution.csv, walk.mot (for OpenSim), summary.json.
+struct WalkOutputs {
+  std::string csv, mot, json;
+  explicit WalkOutputs(const std::string& out_dir)
+      : csv((std::filesystem::path(out_dir) / "solution.csv").string()),
+        mot((std::filesystem::path(out_dir) / "walk.mot").string()),
+        json((std::filesystem::path(out_dir) / "summary.json").string()) {}
+};
+
+/// The files the walk reads: the three stage files, the model and every file they name, the garment.
+std::vector<InputFile> walk_inputs(const WalkCommandOptions& opt) {
+  std::vector<InputFile> inputs;
+  for (const char* stage : {"initial.yaml", "normal.yaml", "final.yaml"})
+    for (InputFile& f : yaml_file_and_the_files_it_names((std::filesystem::path(opt.stages_dir) / stage).string(), "stage"))
+      inputs.push_back(std::move(f));
+  if (opt.garment)
+    for (InputFile& f : yaml_file_and_the_files_it_names(*opt.garment, "garment")) inputs.push_back(std::move(f));
+  return inputs;
+}
+
+/// The summary's numbers that may be non-finite by design: the gait measures that cannot be
+/// measured, and the replay deviation of an integration that failed (+inf, a failure already).
+const std::vector<std::string> kSummaryNonFiniteAllowed{"/gait", "/verification/max_replay_deviation_rad"};
+
+/// Writes solution.csv, walk.mot and summary.json into out_dir (created now, when missing). A
+/// non-finite result is written too and returned (the summary then says "failed" and names it).
+std::optional<std::string> write_walk_files(const std::string& out_dir, const WalkingTrajectory& tr,
+                                            nlohmann::ordered_json j) {
+  const WalkOutputs o(out_dir);
+  create_output_folder(out_dir);
+  std::optional<std::string> non_finite = non_finite_in_json(o.json, j, kSummaryNonFiniteAllowed);
+  try {
+    write_walking_solution_csv(tr, o.csv);
+  } catch (const NonFiniteOutput& e) {
+    non_finite = e.what();
+  }
+  try {
+    write_opensim_mot(tr, o.mot);
+  } catch (const NonFiniteOutput& e) {
+    if (!non_finite) non_finite = e.what();
+  }
+  if (non_finite) {
+    j["status"] = "failed";
+    j["failures"].push_back(*non_finite);
+  }
+  write_file_atomically(o.json, j.dump(2) + "\n");
+  return non_finite;
 }
 
 /// The report on stdout: the walk's composition, each stage's solve, the checks between the nodes, the
@@ -200,7 +264,12 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   try {
     model = load_stage_files(opt, req);
     apply_command_line(opt, *model, req);
-  } catch (const InputError& e) {
+    // Before minutes of solving, creating nothing: the folder can take the results, and they
+    // replace no input.
+    const WalkOutputs o(opt.out_dir);
+    check_output_folder(opt.out_dir);
+    check_outputs_are_not_inputs({o.csv, o.mot, o.json}, walk_inputs(opt));
+  } catch (const std::exception& e) {  // InputError included: its what() is "file:line:column: message"
     err << "predyn: error: " << e.what() << "\n";
     return 2;
   }
@@ -219,15 +288,17 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
   for (int r = 0; r < w.normal_repeats; ++r) gait_options.stages.push_back(1 + r);
   const GaitSummary gait = summarize_gait(w.trajectory, gait_options);
   const nlohmann::ordered_json j = walk_summary(opt, req, w, failures, gait);
+  std::optional<std::string> non_finite;
   try {
-    write_walk_files(opt.out_dir, w.trajectory, j);
+    non_finite = write_walk_files(opt.out_dir, w.trajectory, j);
   } catch (const std::exception& e) {
     err << "predyn: error: " << e.what() << "\n";
     return 2;
   }
   print_walk_report(out, opt, req, w, j["duration_s"].get<double>(), gait);
   for (const std::string& f : failures) err << "predyn: " << f << "\n";
-  return failures.empty() ? 0 : 1;
+  if (non_finite) err << "predyn: error: " << *non_finite << " (the files are written for inspection)\n";
+  return failures.empty() && !non_finite ? 0 : 1;
 }
 
 }  // namespace predyn

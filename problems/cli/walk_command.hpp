@@ -18,8 +18,13 @@ struct WalkCommandOptions {
   bool quiet = false;
 };
 
-/// Exit status: 0 solved and verified; 1 a stage failed or a verification bound was exceeded
-/// (results still written and marked failed); 2 bad input (one line on `err`, nothing written).
+/// Before solving, creating nothing, the output folder is checked (a folder, or creatable; writable)
+/// and that no output replaces an input (the stage files, the model and files they name, the
+/// garment file). Every number written must be finite but the gait measures that cannot be measured
+/// (null in summary.json) and a failed replay's +inf deviation (null, a failure already).
+/// Exit status: 0 solved and verified; 1 a stage failed, a verification bound was exceeded or a
+/// written number is not finite (results still written and marked failed); 2 bad input (one line
+/// on `err`, nothing written).
 int run_walk(const WalkCommandOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace predyn

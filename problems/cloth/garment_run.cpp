@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "problems/common/atomic_file.hpp"
+#include "problems/common/output_checks.hpp"
 
 namespace predyn {
 
@@ -26,10 +27,23 @@ void append_array(fmt::memory_buffer& b, const char* name, const Mat3X& v) {
   fmt::format_to(std::back_inserter(b), "</DataArray>\n");
 }
 
-/// ASCII VTK unstructured grid of triangles with point vectors and cell vectors.
-std::string vtu(const Mat3X& points, const std::vector<std::array<int, 3>>& tris,
+/// Throws NonFiniteOutput naming `file`, the array and the point or cell of its first non-finite entry.
+void check_finite(const std::string& file, const char* name, const char* what, const Mat3X& v) {
+  if (v.allFinite()) return;
+  for (Eigen::Index i = 0; i < v.cols(); ++i)
+    if (!v.col(i).allFinite())
+      throw NonFiniteOutput(fmt::format("{}: {} {} of array '{}' is ({}, {}, {}), not finite", file, what, i, name,
+                                        v(0, i), v(1, i), v(2, i)));
+}
+
+/// ASCII VTK unstructured grid of triangles with point vectors and cell vectors, to be written to
+/// `file`; NonFiniteOutput when an entry is not finite.
+std::string vtu(const std::string& file, const Mat3X& points, const std::vector<std::array<int, 3>>& tris,
                 const std::vector<std::pair<const char*, const Mat3X*>>& point_data,
                 const std::vector<std::pair<const char*, const Mat3X*>>& cell_data) {
+  check_finite(file, "Points", "point", points);
+  for (const auto& [name, v] : point_data) check_finite(file, name, "point", *v);
+  for (const auto& [name, v] : cell_data) check_finite(file, name, "cell", *v);
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out,
@@ -62,8 +76,8 @@ std::string pvd(const std::vector<std::pair<double, std::string>>& frames) {
   return fmt::to_string(b);
 }
 
-/// Lat-long tessellation of every body at time t.
-std::string bodies_vtu(const cloth::ClothSimulator& sim, double t) {
+/// Lat-long tessellation of every body at time t (its frame to be written to `file`).
+std::string bodies_vtu(const std::string& file, const cloth::ClothSimulator& sim, double t) {
   const int nlat = 12, nlon = 24;
   const auto& bodies = sim.model().bodies;
   Mat3X pts(3, static_cast<Eigen::Index>(bodies.size()) * (nlat + 1) * nlon);
@@ -89,11 +103,12 @@ std::string bodies_vtu(const cloth::ClothSimulator& sim, double t) {
   }
   Mat3X body_id(3, static_cast<Eigen::Index>(tris.size()));
   for (std::size_t k = 0; k < tris.size(); ++k) body_id.col(static_cast<Eigen::Index>(k)).setConstant(static_cast<double>(k / (2 * nlat * nlon)));
-  return vtu(pts, tris, {}, {{"body", &body_id}});
+  return vtu(file, pts, tris, {}, {{"body", &body_id}});
 }
 
-/// The garment's current shape with contact forces and tractions, displacements, strains and stresses.
-std::string garment_vtu(const cloth::ClothSimulator& sim) {
+/// The garment's current shape with contact forces and tractions, displacements, strains and
+/// stresses (its frame to be written to `file`).
+std::string garment_vtu(const std::string& file, const cloth::ClothSimulator& sim) {
   const Mat3X& f = sim.contact_forces();
   Mat3X traction = f;
   for (Eigen::Index i = 0; i < f.cols(); ++i) traction.col(i) /= sim.nodal_area()[i];
@@ -101,7 +116,7 @@ std::string garment_vtu(const cloth::ClothSimulator& sim) {
   Eigen::Matrix<double, 3, Eigen::Dynamic> strain, stress;
   sim.element_strains_stresses(strain, stress);
   const Mat3X strain3 = strain, stress3 = stress;
-  return vtu(sim.positions(), sim.model().mesh.triangles,
+  return vtu(file, sim.positions(), sim.model().mesh.triangles,
              {{"contact_force_N", &f}, {"contact_traction_Pa", &traction}, {"displacement_m", &displacement}},
              {{"green_strain_E11_E22_2E12", &strain3}, {"pk2_stress_S11_S22_S12_Pa", &stress3}});
 }
@@ -163,20 +178,20 @@ class GarmentRun {
   GarmentRun(const GarmentRun&) = delete;
   GarmentRun& operator=(const GarmentRun&) = delete;
 
-  /// Settles, then runs the motion; a step that fails ends the run with status "failed".
+  /// Settles, then runs the motion; a step that fails, or a result that is not finite (a row of
+  /// steps.csv, a frame), ends the run with status "failed".
   ClothRunResult run() {
-    write_frame(frame_++);  // the initial placement
     try {
+      write_frame(frame_++);  // the initial placement
       cloth::StepReport rep;
       settle(rep);
       slide0_ = slide_coordinate(0.0);
       write_frame(frame_++);  // settled
       for (int k = 1; k <= sc_.steps; ++k) motion_step(k, rep);
     } catch (const cloth::StepFailure& e) {
-      res_.converged = false;
-      res_.message = e.what();
-      finish("failed");
-      return res_;
+      return failed(e.what());
+    } catch (const NonFiniteOutput& e) {
+      return failed(e.what());
     }
     finish("done");
     return res_;
@@ -205,13 +220,24 @@ class GarmentRun {
     return s / static_cast<double>(sc_.slide_nodes.size());
   }
 
-  /// Writes the garment's and the bodies' frames `index` (when there is an output folder) and lists them for the .pvd files.
+  /// Ends the run as failed with `message`; what was computed so far is written.
+  ClothRunResult failed(const std::string& message) {
+    res_.converged = false;
+    res_.message = message;
+    finish("failed");
+    return res_;
+  }
+
+  /// Writes the garment's and the bodies' frames `index` (when there is an output folder) and lists
+  /// them for the .pvd files; NonFiniteOutput (nothing written) when a frame is not finite.
   void write_frame(int index) {
     namespace fs = std::filesystem;
     if (!write_) return;
     const std::string g = fmt::format("frames/garment_{:04d}.vtu", index), b = fmt::format("frames/bodies_{:04d}.vtu", index);
-    write_file_atomically((fs::path(out_dir_) / g).string(), garment_vtu(sim_));
-    write_file_atomically((fs::path(out_dir_) / b).string(), bodies_vtu(sim_, sim_.time()));
+    const std::string gp = (fs::path(out_dir_) / g).string(), bp = (fs::path(out_dir_) / b).string();
+    const std::string gv = garment_vtu(gp, sim_), bv = bodies_vtu(bp, sim_, sim_.time());
+    write_file_atomically(gp, gv);
+    write_file_atomically(bp, bv);
     garment_frames_.emplace_back(sim_.time(), g);
     body_frames_.emplace_back(sim_.time(), b);
   }
@@ -308,8 +334,10 @@ class GarmentRun {
   }
 
   /// The step's row of steps.csv (columns of kStepsCsvHeader; no self-contact: min distance −1).
+  /// Every cell must be finite: the row is kept, and NonFiniteOutput names its first bad cell.
   void append_csv_row(const StepLine& l) {
     const cloth::StepReport& rep = l.rep;
+    const std::size_t row_start = csv_.size();
     fmt::format_to(std::back_inserter(csv_),
                    "{},{},{:.6g},{:.6g},{:.9g},{},{},{},{:.3e},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},"
                    "{:.9g},{:.6g},{},{},{},{:.6g},{:.6g},{:.4f},{:.4f},{},{:.6g},{},{:.9g}\n",
@@ -321,6 +349,18 @@ class GarmentRun {
                    std::isfinite(rep.self_contact_min_distance) ? rep.self_contact_min_distance * 1e3 : -1.0,
                    l.slide * 1e3, l.seconds, rep.factorization_seconds, rep.wrinkled_elements, rep.belt_length,
                    rep.drag_fallbacks, l.pinch);
+    ++rows_;
+    const std::string row = std::string(kStepsCsvHeader) + csv_.substr(row_start);
+    if (auto cell = first_non_finite_cell(row)) {
+      cell->line = rows_ + 1;
+      cell->row = rows_;
+      throw NonFiniteOutput(describe_non_finite(steps_csv_name(), *cell));
+    }
+  }
+
+  /// steps.csv's path (its bare name without an output folder), for messages.
+  std::string steps_csv_name() const {
+    return write_ ? (std::filesystem::path(out_dir_) / "steps.csv").string() : std::string("steps.csv");
   }
 
   /// The step's progress line on err.
@@ -335,15 +375,23 @@ class GarmentRun {
         rep.assembly_seconds);
   }
 
-  /// Ends the run: its wall time, and (with an output folder) steps.csv, the .pvd collections and summary.json.
+  /// Ends the run: its wall time, and (with an output folder) steps.csv, the .pvd collections and
+  /// summary.json. A summary number that is not finite fails the run (it names the number).
   void finish(const std::string& status) {
     namespace fs = std::filesystem;
     res_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start_).count();
+    const std::string summary_path = write_ ? (fs::path(out_dir_) / "summary.json").string() : "summary.json";
+    nlohmann::ordered_json j = summary_json(status);
+    if (auto bad = non_finite_in_json(summary_path, j); bad && res_.converged) {
+      res_.converged = false;
+      res_.message = *bad;
+      j = summary_json("failed");
+    }
     if (!write_) return;
     write_file_atomically((fs::path(out_dir_) / "steps.csv").string(), csv_);
     write_file_atomically((fs::path(out_dir_) / "garment.pvd").string(), pvd(garment_frames_));
     write_file_atomically((fs::path(out_dir_) / "bodies.pvd").string(), pvd(body_frames_));
-    write_file_atomically((fs::path(out_dir_) / "summary.json").string(), summary_json(status).dump(2) + "\n");
+    write_file_atomically(summary_path, j.dump(2) + "\n");
   }
 
   /// summary.json: the run's status, size, peaks and final values, self-contact, solver counts and timings.
@@ -394,7 +442,8 @@ class GarmentRun {
   std::vector<std::pair<double, std::string>> garment_frames_, body_frames_;
   double slide0_ = 0.0;  ///< slide coordinate after settling, the zero of slide_mm
   std::vector<char> snapshot_taken_;
-  int frame_ = 0;  ///< index of the next frame
+  int frame_ = 0;         ///< index of the next frame
+  std::size_t rows_ = 0;  ///< rows of steps.csv so far
 };
 
 }  // namespace

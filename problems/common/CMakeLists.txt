@@ -1,5 +1,5 @@
 # problems/common/: what every task shares — problem files and the term registry, body terms,
-# motion CSV, model derivative checks, atomic output files, forked jobs, the data folder.
+# motion CSV, model derivative checks, atomic output files and their checks, forked jobs, the data folder.
 predyn_library(predyn_problems ALIAS problems SOURCES
   atomic_file.cpp
   body_terms.cpp
@@ -7,6 +7,7 @@ predyn_library(predyn_problems ALIAS problems SOURCES
   dynamics_checks.cpp
   forked_job.cpp
   motion_csv.cpp
+  output_checks.cpp
   passive_torque_file.cpp
   problem_file.cpp
   term_registry.cpp

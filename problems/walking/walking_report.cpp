@@ -15,6 +15,7 @@
 #include "dynamics/points.hpp"
 #include "problems/common/atomic_file.hpp"
 #include "problems/common/motion_csv.hpp"
+#include "problems/common/output_checks.hpp"
 
 namespace predyn {
 namespace {
@@ -857,7 +858,10 @@ void write_walking_solution_csv(const WalkingTrajectory& w, const std::string& p
     rows(i, c++) = fz_com[i] / bw;
     rows.block(i, c, 1, pos.cols()) = pos.row(i);
   }
-  write_file_atomically(path, format_csv(header, rows));
+  // Every cell must be finite; one that is not is written too (the walk took minutes), then reported.
+  const std::string csv = format_csv(header, rows);
+  write_file_atomically(path, csv);
+  if (auto bad = non_finite_in_table(path, csv)) throw NonFiniteOutput(*bad);
 }
 
 void write_opensim_mot(const WalkingTrajectory& w, const std::string& path) {
@@ -885,6 +889,8 @@ void write_opensim_mot(const WalkingTrajectory& w, const std::string& path) {
     out += "\n";
   }
   write_file_atomically(path, out);
+  // the column names are on the line after "endheader" (line 7); every cell below must be finite
+  if (auto bad = non_finite_in_table(path, out, '\t', 7)) throw NonFiniteOutput(*bad);
 }
 
 }  // namespace predyn
