@@ -5,17 +5,61 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <cctype>
 #include <cmath>
-#include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
-#include <sstream>
 
 #include "dynamics/input_error.hpp"
+#include "dynamics/input_file.hpp"
 #include "dynamics/yaml_reader.hpp"
 
 namespace predyn {
 namespace {
+
+// The ranges of a model file's numbers (docs/model-format.md, "Ranges"). Far beyond any body, and
+// far below where the kinematics overflow: an origin or inertia of 1e200 passes every other check
+// and turns the torques into NaN or infinity.
+constexpr double kMaxLength = 100.0;                  ///< m: origins, DH lengths, centres of mass, points
+constexpr double kMaxAngle = 2.0 * std::numbers::pi;  ///< rad: origin.rpy, dh.alpha, dh.theta
+constexpr double kMaxJointValue = 100.0;              ///< rad or m: position limits
+constexpr double kMaxVelocity = 1e3;                  ///< rad/s or m/s: velocity limits
+constexpr double kMaxTorque = 1e5;                    ///< N m or N: torque limits
+constexpr double kMaxMass = 1e4;                      ///< kg
+constexpr double kMaxInertia = 1e4;                   ///< kg m²: tensor entries and principal moments
+constexpr double kMaxGravity = 100.0;                 ///< m/s²
+
+/// A length: a number within [-kMaxLength, kMaxLength] m.
+double length(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  const Eigen::Matrix<double, 1, 1> v(r.number(n, what));
+  r.check_magnitude(n, v, what, kMaxLength, " m");
+  return v[0];
+}
+
+/// An angle (radians or "X deg") within [-kMaxAngle, kMaxAngle].
+double bounded_angle(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  const Eigen::Matrix<double, 1, 1> v(r.angle(n, what));
+  r.check_magnitude(n, v, what, kMaxAngle, " rad");
+  return v[0];
+}
+
+/// A joint name ends up as a CSV column (motion files, solution.csv) and beside the root's name
+/// `world`: it must be usable there.
+void check_joint_name(const YamlReader& r, const YAML::Node& n, const std::string& name) {
+  const char* why = nullptr;
+  if (name.empty()) why = "a joint name must not be empty";
+  else if (name == "time") why = "'time' is the time column of motion and solution files";
+  else if (name == "world") why = "'world' names the root, every top joint's parent";
+  else if (name.find_first_of(",\"\r\n") != std::string::npos)
+    why = "a joint name is a CSV column name: no commas, quotes or line breaks";
+  else if (std::isspace(static_cast<unsigned char>(name.front())) || std::isspace(static_cast<unsigned char>(name.back())))
+    why = "a joint name must not begin or end with a blank (CSV fields are trimmed)";
+  if (!why) return;
+  std::string shown;  // the message stays on one line
+  for (const char c : name) shown += c == '\n' ? "\\n" : (c == '\r' ? "\\r" : std::string(1, c));
+  r.fail(n, fmt::format("joint name '{}': {}", shown, why));
+}
 
 Mat3 rpy_to_matrix(const Vec3& rpy) {
   return (Eigen::AngleAxisd(rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(rpy[1], Vec3::UnitY()) *
@@ -35,6 +79,9 @@ Mat3 read_inertia(const YamlReader& r, const YAML::Node& n, const std::string& w
   } else {
     r.fail(n, fmt::format("{}: expected [ixx, iyy, izz, ixy, ixz, iyz] or a 3x3 list of rows", what));
   }
+  if (!(I.cwiseAbs().maxCoeff() <= kMaxInertia))
+    r.fail(n, fmt::format("{}: expected entries in [-{:g}, {:g}] kg m^2, got {:g}", what, kMaxInertia, kMaxInertia,
+                          I.cwiseAbs().maxCoeff()));
   Eigen::SelfAdjointEigenSolver<Mat3> es(I);
   const Vec3 ev = es.eigenvalues();
   if (ev.minCoeff() <= 0.0)
@@ -46,6 +93,9 @@ Mat3 read_inertia(const YamlReader& r, const YAML::Node& n, const std::string& w
       r.fail(n, fmt::format("{}: inertia violates the triangle inequality (principal moments {:.6g}, {:.6g}, {:.6g}:"
                             " each must be <= the sum of the other two)",
                             what, ev[0], ev[1], ev[2]));
+  if (ev.maxCoeff() > kMaxInertia)
+    r.fail(n, fmt::format("{}: principal moments {:.6g}, {:.6g}, {:.6g} kg m^2: each must be <= {:g}", what, ev[0],
+                          ev[1], ev[2], kMaxInertia));
   return I;
 }
 
@@ -71,15 +121,22 @@ void read_joint_type(const YamlReader& r, const YAML::Node& jn, const std::strin
 void read_joint_placement(const YamlReader& r, const YAML::Node& jn, const std::string& w, Joint& j) {
   if (const auto o = jn["origin"]) {
     r.allow_keys(o, {"xyz", "rpy"}, w + " origin");
-    if (const auto x = o["xyz"]) j.origin.topRightCorner<3, 1>() = r.vec<3>(x, w + " origin.xyz");
-    if (const auto a = o["rpy"]) j.origin.topLeftCorner<3, 3>() = rpy_to_matrix(r.vec<3>(a, w + " origin.rpy", true));
+    if (const auto x = o["xyz"]) {
+      j.origin.topRightCorner<3, 1>() = r.vec<3>(x, w + " origin.xyz");
+      r.check_magnitude(x, j.origin.topRightCorner<3, 1>(), w + " origin.xyz", kMaxLength, " m");
+    }
+    if (const auto a = o["rpy"]) {
+      const Vec3 rpy = r.vec<3>(a, w + " origin.rpy", true);
+      r.check_magnitude(a, rpy, w + " origin.rpy", kMaxAngle, " rad");
+      j.origin.topLeftCorner<3, 3>() = rpy_to_matrix(rpy);
+    }
   }
   if (const auto dh = jn["dh"]) {
     r.allow_keys(dh, {"a", "alpha", "d", "theta"}, w + " dh");
-    if (dh["a"]) j.a = r.number(dh["a"], w + " dh.a");
-    if (dh["alpha"]) j.alpha = r.angle(dh["alpha"], w + " dh.alpha");
-    if (dh["d"]) j.d = r.number(dh["d"], w + " dh.d");
-    if (dh["theta"]) j.theta = r.angle(dh["theta"], w + " dh.theta");
+    if (dh["a"]) j.a = length(r, dh["a"], w + " dh.a");
+    if (dh["alpha"]) j.alpha = bounded_angle(r, dh["alpha"], w + " dh.alpha");
+    if (dh["d"]) j.d = length(r, dh["d"], w + " dh.d");
+    if (dh["theta"]) j.theta = bounded_angle(r, dh["theta"], w + " dh.theta");
   }
 }
 
@@ -91,6 +148,7 @@ void read_joint_limits(const YamlReader& r, const YAML::Node& jn, const std::str
   const bool rev = j.type == JointType::Revolute;
   const YAML::Node pos = r.require_key(lim, "position", w + " limits");
   const Eigen::Vector2d pl = r.vec<2>(pos, w + " limits.position", rev);
+  r.check_magnitude(pos, pl, w + " limits.position", kMaxJointValue, rev ? " rad" : " m");
   if (pl[0] > pl[1])
     r.fail(pos, fmt::format("{}: limits.position lower {} > upper {}", w, pl[0], pl[1]));
   j.q_min = pl[0];
@@ -98,9 +156,13 @@ void read_joint_limits(const YamlReader& r, const YAML::Node& jn, const std::str
   if (const auto v = lim["velocity"]) {
     j.qd_max = rev ? r.angle(v, w + " limits.velocity") : r.number(v, w + " limits.velocity");
     if (j.qd_max <= 0.0) r.fail(v, fmt::format("{}: limits.velocity must be > 0, got {}", w, j.qd_max));
+    if (j.qd_max > kMaxVelocity)
+      r.fail(v, fmt::format("{}: limits.velocity must be <= {:g} {}, got {}", w, kMaxVelocity, rev ? "rad/s" : "m/s",
+                            j.qd_max));
   }
   if (const auto t = lim["torque"]) {
     const Eigen::Vector2d tl = r.vec<2>(t, w + " limits.torque");
+    r.check_magnitude(t, tl, w + " limits.torque", kMaxTorque, rev ? " N m" : " N");
     if (tl[0] > 0.0 || tl[1] < 0.0 || tl[0] > tl[1])
       r.fail(t, fmt::format("{}: limits.torque [{}, {}] must satisfy lower <= 0 <= upper", w, tl[0], tl[1]));
     j.tau_min = tl[0];
@@ -116,7 +178,11 @@ void read_joint_segment(const YamlReader& r, const YAML::Node& jn, const std::st
   const YAML::Node m = r.require_key(s, "mass", w + " segment");
   j.segment.mass = r.number(m, w + " segment.mass");
   if (j.segment.mass <= 0.0) r.fail(m, fmt::format("{}: segment.mass must be > 0 kg, got {}", w, j.segment.mass));
-  j.segment.com = r.vec<3>(r.require_key(s, "com", w + " segment"), w + " segment.com");
+  if (j.segment.mass > kMaxMass)
+    r.fail(m, fmt::format("{}: segment.mass must be <= {:g} kg, got {}", w, kMaxMass, j.segment.mass));
+  const YAML::Node com = r.require_key(s, "com", w + " segment");
+  j.segment.com = r.vec<3>(com, w + " segment.com");
+  r.check_magnitude(com, j.segment.com, w + " segment.com", kMaxLength, " m");
   j.segment.inertia = read_inertia(r, r.require_key(s, "inertia", w + " segment"), w + " segment.inertia");
   j.has_segment = true;
 }
@@ -137,9 +203,12 @@ std::vector<NamedPoint> read_joint_points(const YamlReader& r, const YAML::Node&
     const std::string pw = fmt::format("point '{}'", p.name);
     if (kv.second.IsSequence()) {
       p.position = r.vec<3>(kv.second, pw);
+      r.check_magnitude(kv.second, p.position, pw, kMaxLength, " m");
     } else {
       r.allow_keys(kv.second, {"position", "kind"}, pw);
-      p.position = r.vec<3>(r.require_key(kv.second, "position", pw), pw + " position");
+      const YAML::Node pos = r.require_key(kv.second, "position", pw);
+      p.position = r.vec<3>(pos, pw + " position");
+      r.check_magnitude(pos, p.position, pw + " position", kMaxLength, " m");
       if (kv.second["kind"]) p.kind = r.str(kv.second["kind"], pw + " kind");
     }
     points.push_back(p);
@@ -156,6 +225,7 @@ RawJoint read_joint(const YamlReader& r, const YAML::Node& jn, const std::map<st
   r.allow_keys(jn, {"name", "parent", "type", "actuated", "origin", "dh", "limits", "segment", "points", "description"},
                "joint");
   j.name = r.str(r.require_key(jn, "name", "joint"), "joint name");
+  check_joint_name(r, jn["name"], j.name);
   const std::string w = fmt::format("joint '{}'", j.name);
   if (by_name.count(j.name)) r.fail(jn["name"], fmt::format("{}: duplicate joint name", w));
   rj.parent_name = r.str(r.require_key(jn, "parent", w), w + " parent");
@@ -235,6 +305,7 @@ Model parse(const YAML::Node& root, const YamlReader& r) {
   model.name = r.str(r.require_key(root, "name", "model"), "model name");
   if (const auto g = root["gravity"]) {
     const Vec3 gv = r.vec<3>(g, "gravity");
+    r.check_magnitude(g, gv, "gravity", kMaxGravity, " m/s^2");
     model.gravity = Vec4(gv.x(), gv.y(), gv.z(), 0.0);
   }
   if (const auto s = root["sources"]; s && !s.IsSequence()) r.fail(s, "sources: expected a list of strings");
@@ -255,7 +326,7 @@ Model parse(const YAML::Node& root, const YamlReader& r) {
   if (model.gravity.head<3>().norm() > 0 && std::abs(model.gravity[0]) + std::abs(model.gravity[1]) > 1e-12)
     r.fail(root["gravity"], "gravity must be vertical, [0, 0, g] (the world z axis is up)");
   model.finalize();
-  if (model.total_mass <= 0.0) throw InputError(r.file(), 0, 0, "model has no segment with mass");
+  if (model.total_mass <= 0.0) r.fail(joints, "joints: the model has no segment with mass (add a 'segment' to a joint)");
   return model;
 }
 
@@ -272,12 +343,6 @@ Model load_model_from_string(const std::string& text, const std::string& name_fo
   }
 }
 
-Model load_model(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the model file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_model_from_string(ss.str(), path);
-}
+Model load_model(const std::string& path) { return load_model_from_string(read_input_file(path, "model file"), path); }
 
 }  // namespace predyn

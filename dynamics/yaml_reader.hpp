@@ -6,18 +6,24 @@
 /// Lives in dynamics/, the bottom layer, so that the model and muscle loaders can use it too.
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "dynamics/input_error.hpp"
+#include "dynamics/input_file.hpp"
 
 namespace predyn {
+
+/// Ipopt's infinity (nlp_lower_bound_inf, nlp_upper_bound_inf): a bound of this magnitude or more
+/// means "no bound" to the solver, so a finite number this large in a problem file would silently
+/// change its meaning. Only YAML's `.inf` / `-.inf` mean unbounded.
+inline constexpr double kSolverInfinity = 1e19;
 
 class YamlReader {
  public:
@@ -25,7 +31,8 @@ class YamlReader {
   /// their tested behaviour, so each keeps its own wording rather than one being forced on all.
   enum class NumberErrors {
     /// "expected a number, got 'x'" (also for NaN; "got a collection"), then "expected a finite
-    /// number, got x" for ±infinity: problem, walking, hand and cloth files.
+    /// number, got x" for ±infinity: problem, walking, hand and cloth files. These also reject a
+    /// magnitude of kSolverInfinity or more.
     problem_files,
     /// "expected a number, got 'x'" ("got 'a collection'"), then "expected a finite number, got x"
     /// for NaN and ±infinity: model files.
@@ -59,13 +66,22 @@ class YamlReader {
   double number(const YAML::Node& n, const std::string& what) const;
   /// A finite number > 0.
   double positive(const YAML::Node& n, const std::string& what) const;
+  /// A finite number in [lo, hi]; `unit` (" m", " kg") follows the range in the message.
+  double number_in(const YAML::Node& n, const std::string& what, double lo, double hi,
+                   const std::string& unit = "") const;
+  /// Fails at the offending element of `n` (a list of v.size() numbers, or one scalar for all)
+  /// unless every |v_i| <= max_abs.
+  template <class V>
+  void check_magnitude(const YAML::Node& n, const V& v, const std::string& what, double max_abs,
+                       const std::string& unit = "") const;
   /// An angle: a number in radians, or a string "X deg"; `example` shows both forms in the error.
   double angle(const YAML::Node& n, const std::string& what,
                const std::string& example = "1.57 or \"90 deg\"") const;
   /// A list of exactly N numbers (angles if `angles`).
   template <int N>
   Eigen::Matrix<double, N, 1> vec(const YAML::Node& n, const std::string& what, bool angles = false) const;
-  /// A number where ±infinity (YAML `.inf`, `-.inf`) is allowed: bounds.
+  /// A number where ±infinity (YAML `.inf`, `-.inf`) is allowed: bounds. A finite magnitude of
+  /// kSolverInfinity or more is rejected (the solver would take it for no bound).
   double bound(const YAML::Node& n, const std::string& what) const;
   /// An integer in [lo, hi].
   int integer(const YAML::Node& n, const std::string& what, int lo, int hi) const;
@@ -74,25 +90,31 @@ class YamlReader {
                          bool allow_infinite) const;
   /// A string or a list of strings.
   std::vector<std::string> strings(const YAML::Node& n, const std::string& what) const;
-  /// Reads and parses the reader's file; a file that cannot be read says so, naming `what`
-  /// ("walking stage file").
-  YAML::Node parse_file(const std::string& what) const {
-    std::ifstream in(file_);
-    if (!in) throw InputError(file_, 0, 0, "cannot open the " + what + " for reading");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_document(ss.str());
-  }
-  /// Parses YAML text; a syntax error becomes an InputError at its position.
+  /// Reads (read_input_file) and parses the reader's file; `what` names it in errors ("walking
+  /// stage file").
+  YAML::Node parse_file(const std::string& what) const { return parse_document(read_input_file(file_, what)); }
+  /// Parses YAML text holding one document; a syntax error becomes an InputError at its position,
+  /// and so does a second document (`---`), which would otherwise be ignored without a word.
   YAML::Node parse_document(const std::string& text) const {
+    std::vector<YAML::Node> docs;
     try {
-      return YAML::Load(text);
+      docs = YAML::LoadAll(text);
     } catch (const YAML::Exception& e) {
       fail_at(e.mark, "YAML syntax error: " + e.msg);
     }
+    if (docs.size() > 1)
+      fail_at(second_document_start(text),
+              "a second YAML document: a file holds one document (remove this '---' and what follows, or "
+              "merge it into the first)");
+    return docs.empty() ? YAML::Node() : docs.front();
   }
 
  private:
+  /// Decodes a number (±infinity allowed, NaN not), with the "expected a number" message.
+  double decode(const YAML::Node& n, const std::string& what) const;
+  /// Where the second document of `text` starts (its '---'), for the error.
+  static YAML::Mark second_document_start(const std::string& text);
+
   std::string file_;
   NumberErrors number_errors_;
 };
@@ -153,17 +175,29 @@ inline bool YamlReader::boolean(const YAML::Node& n, const std::string& what) co
   return b;
 }
 
-inline double YamlReader::bound(const YAML::Node& n, const std::string& what) const {
+inline double YamlReader::decode(const YAML::Node& n, const std::string& what) const {
   double v = 0.0;
   if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || std::isnan(v))
     fail(n, what + ": expected a number, got " + (n.IsScalar() ? "'" + n.Scalar() + "'" : std::string("a collection")));
   return v;
 }
 
+inline double YamlReader::bound(const YAML::Node& n, const std::string& what) const {
+  const double v = decode(n, what);
+  if (std::isfinite(v) && std::abs(v) >= kSolverInfinity)
+    fail(n, fmt::format("{}: a finite bound of magnitude {:g} or more is the solver's infinity (no bound): write .inf "
+                        "or -.inf for no bound, or a bound of smaller magnitude; got {}",
+                        what, kSolverInfinity, n.Scalar()));
+  return v;
+}
+
 inline double YamlReader::number(const YAML::Node& n, const std::string& what) const {
   if (number_errors_ == NumberErrors::problem_files) {
-    const double v = bound(n, what);
+    const double v = decode(n, what);
     if (!std::isfinite(v)) fail(n, what + ": expected a finite number, got " + n.Scalar());
+    if (std::abs(v) >= kSolverInfinity)
+      fail(n, fmt::format("{}: expected a number of magnitude below {:g} (the solver's infinity), got {}", what,
+                          kSolverInfinity, n.Scalar()));
     return v;
   }
   const std::string got = "'" + (n.IsScalar() ? n.Scalar() : std::string("a collection")) + "'";
@@ -182,6 +216,49 @@ inline double YamlReader::positive(const YAML::Node& n, const std::string& what)
   const double v = number(n, what);
   if (!(v > 0.0)) fail(n, fmt::format("{}: expected a number > 0, got {}", what, v));
   return v;
+}
+
+inline double YamlReader::number_in(const YAML::Node& n, const std::string& what, double lo, double hi,
+                                    const std::string& unit) const {
+  const double v = number(n, what);
+  if (!(v >= lo && v <= hi)) fail(n, fmt::format("{}: expected a number in [{:g}, {:g}]{}, got {}", what, lo, hi, unit, v));
+  return v;
+}
+
+template <class V>
+void YamlReader::check_magnitude(const YAML::Node& n, const V& v, const std::string& what, double max_abs,
+                                 const std::string& unit) const {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!(std::abs(v[i]) <= max_abs)) {
+      const YAML::Node at = n.IsSequence() && static_cast<Eigen::Index>(n.size()) == v.size() ? n[i] : n;
+      fail(at, fmt::format("{}: expected numbers in [-{:g}, {:g}]{}, got {}", what, max_abs, max_abs, unit, v[i]));
+    }
+}
+
+namespace detail {
+/// Records where each document of a YAML stream starts.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+}  // namespace detail
+
+inline YAML::Mark YamlReader::second_document_start(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  detail::DocumentStarts starts;
+  while (starts.starts.size() < 2 && parser.HandleNextDocument(starts)) {
+  }
+  return starts.starts.size() >= 2 ? starts.starts[1] : YAML::Mark::null_mark();
 }
 
 inline double YamlReader::angle(const YAML::Node& n, const std::string& what, const std::string& example) const {

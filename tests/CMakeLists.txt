@@ -65,3 +65,5 @@ set_tests_properties(test_consumer PROPERTIES TIMEOUT 900)
 add_test(NAME test_architecture_layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
                                                ${PROJECT_SOURCE_DIR})
 predyn_test(test_command_checks SOURCES cli/test_command_checks.cpp LIBS predyn::cli)
+predyn_test(test_dynamics_input_checks SOURCES dynamics/test_input_checks.cpp LIBS predyn::hand predyn::muscles)
+predyn_test(test_problems_input_checks SOURCES problems/test_input_checks.cpp LIBS predyn::tasks predyn::task_walking predyn::task_cloth)

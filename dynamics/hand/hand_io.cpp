@@ -5,22 +5,21 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "dynamics/input_file.hpp"
 #include "dynamics/model_io.hpp"
 #include "dynamics/yaml_reader.hpp"
 
 namespace predyn::hand {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "cannot open the file (does it exist and is it readable?)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// The ranges of the hand files' numbers (docs/hand.md, "Ranges"): a hand's loads and points, with a
+// wide margin (a strong grip is ~500 N).
+constexpr double kMaxForce = 1e4;     ///< N, each component of a force, and a normal force
+constexpr double kMaxMoment = 1e3;    ///< N m, each component of a moment
+constexpr double kMaxPosition = 1.0;  ///< m, each coordinate of a point in its link's frame
+constexpr double kMaxTorque = 1e4;    ///< N m (N), a joint torque
 
 YAML::Node parse_root(const YamlReader& r, const std::string& text, const std::string& expected) {
   const YAML::Node root = r.parse_document(text);
@@ -28,8 +27,18 @@ YAML::Node parse_root(const YamlReader& r, const std::string& text, const std::s
   return root;
 }
 
-Vec3 vec3(const YamlReader& r, const YAML::Node& n, const std::string& what) {
-  return r.vector(n, what, 3, false, false);
+/// Three numbers, each of magnitude at most `max_abs`.
+Vec3 vec3(const YamlReader& r, const YAML::Node& n, const std::string& what, double max_abs, const std::string& unit) {
+  const Vec3 v = r.vector(n, what, 3, false, false);
+  r.check_magnitude(n, v, what, max_abs, unit);
+  return v;
+}
+
+/// A unit vector (length 1 within 1e-6, which bounds its components too); `label` starts the message.
+Vec3 unit_normal(const YamlReader& r, const YAML::Node& n, const std::string& what, const std::string& label) {
+  const Vec3 v = r.vector(n, what, 3, false, false);
+  if (std::abs(v.norm() - 1.0) > 1e-6) r.fail(n, fmt::format("{}: expected a unit vector, length is {:.6g}", label, v.norm()));
+  return v;
 }
 
 int joint_named(const YamlReader& r, const Model& model, const YAML::Node& n, const std::string& what) {
@@ -51,7 +60,7 @@ int point_named(const YamlReader& r, const Model& model, const YAML::Node& n, co
 // ------------------------------------------------------------------------------------------------
 std::unique_ptr<HandModel> load_hand(const std::string& path) {
   const YamlReader r(path);
-  const YAML::Node root = parse_root(r, read_text(path), "'model', 'fingers' and 'contacts'");
+  const YAML::Node root = parse_root(r, read_input_file(path, "hand file"), "'model', 'fingers' and 'contacts'");
   r.allow_keys(root, {"model", "description", "fingers", "contacts"}, "hand");
   const YAML::Node model_node = r.require(root, "model", "hand");
   std::filesystem::path model_path = r.str(model_node, "hand model");
@@ -89,10 +98,8 @@ std::unique_ptr<HandModel> load_hand(const std::string& path) {
   for (const auto& c : cs) {
     r.allow_keys(c, {"point", "normal"}, "hand contact");
     const int p = point_named(r, model, r.require(c, "point", "hand contact"), "hand contact point");
-    const YAML::Node nn = r.require(c, "normal", "hand contact");
-    const Vec3 normal = vec3(r, nn, "hand contact normal");
-    if (std::abs(normal.norm() - 1.0) > 1e-6)
-      r.fail(nn, fmt::format("hand contact normal: expected a unit vector, length is {:.6g}", normal.norm()));
+    const Vec3 normal =
+        unit_normal(r, r.require(c, "normal", "hand contact"), "hand contact normal", "hand contact normal");
     for (const auto& e : contacts)
       if (e.name == model.points[p].name) r.fail(c, fmt::format("hand contacts: duplicate point '{}'", e.name));
     contacts.push_back({model.points[p].name, model.points[p].joint, model.points[p].position, normal});
@@ -129,7 +136,7 @@ VecX read_posture_from_string(const std::string& text, const std::string& file, 
 }
 
 VecX read_posture(const std::string& path, const HandModel& hand) {
-  return read_posture_from_string(read_text(path), path, hand);
+  return read_posture_from_string(read_input_file(path, "posture file"), path, hand);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -175,7 +182,8 @@ std::vector<Load> read_loads_from_string(const std::string& text, const std::str
     } else if (l["link"]) {
       if (normal) r.fail(l, "load: normal_force needs a contact point ('point', 'contacts' or 'finger'), not 'link'");
       const int j = joint_named(r, model, l["link"], "load link");
-      targets.push_back({j, vec3(r, r.require(l, "position", "load"), "load position (link frame, m)"), -1});
+      targets.push_back(
+          {j, vec3(r, r.require(l, "position", "load"), "load position (link frame, m)", kMaxPosition, " m"), -1});
     } else if (l["contacts"]) {
       if (r.str(l["contacts"], "load contacts") != "all") r.fail(l["contacts"], "load contacts: expected 'all'");
       for (int c = 0; c < hand.num_contacts(); ++c)
@@ -192,9 +200,10 @@ std::vector<Load> read_loads_from_string(const std::string& text, const std::str
     if (!l["point"] && !l["link"] && !normal)
       r.fail(l, "load: 'contacts' and 'finger' take 'normal_force' (a force vector belongs to one point)");
     if (l["position"] && !l["link"]) r.fail(l["position"], "load position: only with 'link'");
-    const double fn = normal ? r.number(l["normal_force"], "load normal_force (N)") : 0.0;
-    const Vec3 force = l["force"] ? vec3(r, l["force"], "load force (N)") : Vec3::Zero();
-    const Vec3 moment = l["moment"] ? vec3(r, l["moment"], "load moment (N m)") : Vec3::Zero();
+    // normal_force pushes along the outward normal: a negative one would pull on the surface
+    const double fn = normal ? r.number_in(l["normal_force"], "load normal_force (N)", 0.0, kMaxForce, " N") : 0.0;
+    const Vec3 force = l["force"] ? vec3(r, l["force"], "load force (N)", kMaxForce, " N") : Vec3::Zero();
+    const Vec3 moment = l["moment"] ? vec3(r, l["moment"], "load moment (N m)", kMaxMoment, " N m") : Vec3::Zero();
     for (const Target& t : targets) {
       Load ld{t.joint, t.local, force, moment};
       const Mat3 R = st.data().A[t.joint].topLeftCorner<3, 3>();
@@ -212,7 +221,7 @@ std::vector<Load> read_loads_from_string(const std::string& text, const std::str
 }
 
 std::vector<Load> read_loads(const std::string& path, const HandStatics& statics) {
-  return read_loads_from_string(read_text(path), path, statics);
+  return read_loads_from_string(read_input_file(path, "loads file"), path, statics);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -266,6 +275,10 @@ VecX read_torques_csv_from_string(const std::string& text, const std::string& fi
     std::string rest;
     if (!(num >> v) || (num >> rest) || !std::isfinite(v))
       throw InputError(file, line_no, tcol, fmt::format("torque of '{}': expected a finite number (N m), got '{}'", jname, tv));
+    if (!(std::abs(v) <= kMaxTorque))
+      throw InputError(file, line_no, tcol,
+                       fmt::format("torque of '{}': expected a number in [-{:g}, {:g}] N m, got '{}'", jname, kMaxTorque,
+                                   kMaxTorque, tv));
     tau[j] = v;
   }
   if (!have_header) throw InputError(file, 1, 1, "empty file: expected a header 'joint,torque' and one row per joint");
@@ -273,7 +286,7 @@ VecX read_torques_csv_from_string(const std::string& text, const std::string& fi
 }
 
 VecX read_torques_csv(const std::string& path, const HandModel& hand) {
-  return read_torques_csv_from_string(read_text(path), path, hand);
+  return read_torques_csv_from_string(read_input_file(path, "torque file"), path, hand);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -311,7 +324,7 @@ ContactSetFile read_contact_set_from_string(const std::string& text, const std::
       if (hc >= 0) rc.normal = hand.contacts()[hc].normal;
     } else if (c["link"]) {
       rc.joint = joint_named(r, model, c["link"], "contact link");
-      rc.local = vec3(r, r.require(c, "position", "contact"), "contact position (link frame, m)");
+      rc.local = vec3(r, r.require(c, "position", "contact"), "contact position (link frame, m)", kMaxPosition, " m");
       rc.name = fmt::format("{}@{}", model.joints[rc.joint].name, out.contacts.size());
     } else {
       r.fail(c, "contact: expected 'point' or 'link'");
@@ -322,9 +335,7 @@ ContactSetFile read_contact_set_from_string(const std::string& text, const std::
     else if (m == "wrench") rc.model = ContactModel::Wrench;
     else r.fail(c["model"], fmt::format("contact model: expected normal, force or wrench, got '{}'", m));
     if (c["normal"]) {
-      rc.normal = vec3(r, c["normal"], "contact normal (link frame)");
-      if (std::abs(rc.normal.norm() - 1.0) > 1e-6)
-        r.fail(c["normal"], fmt::format("contact normal: expected a unit vector, length is {:.6g}", rc.normal.norm()));
+      rc.normal = unit_normal(r, c["normal"], "contact normal (link frame)", "contact normal");
     } else if (rc.model == ContactModel::Normal && (!c["point"] || hand.contact_index(rc.name) < 0)) {
       r.fail(c, "contact: a normal contact needs 'normal' (or a hand contact point, which has one)");
     }
@@ -336,7 +347,7 @@ ContactSetFile read_contact_set_from_string(const std::string& text, const std::
 }
 
 ContactSetFile read_contact_set(const std::string& path, const HandModel& hand) {
-  return read_contact_set_from_string(read_text(path), path, hand);
+  return read_contact_set_from_string(read_input_file(path, "contact-set file"), path, hand);
 }
 
 }  // namespace predyn::hand

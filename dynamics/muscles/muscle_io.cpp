@@ -4,16 +4,34 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "dynamics/input_error.hpp"
+#include "dynamics/input_file.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/yaml_reader.hpp"
 
 namespace predyn::muscles {
 namespace {
+
+// The ranges of a muscle file's numbers (docs/muscles.md, "Ranges"), as the model file's lengths: a
+// coordinate of 1e308 passes as finite and makes every line's length infinite.
+constexpr double kMaxLength = 100.0;   ///< m: points, centres, radii, cylinder lengths
+constexpr double kMaxDirection = 1e6;  ///< components of an axis (normalized after reading)
+
+/// A point: three coordinates within kMaxLength.
+Vec3 point(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  const Vec3 v = r.vec<3>(n, what);
+  r.check_magnitude(n, v, what, kMaxLength, " m");
+  return v;
+}
+
+/// A radius or a length in (0, kMaxLength].
+double length(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  const double v = r.positive(n, what);
+  if (v > kMaxLength) r.fail(n, fmt::format("{}: expected a length <= {:g} m, got {}", what, kMaxLength, v));
+  return v;
+}
 
 /// A right-handed frame whose z axis is `axis` (unit).
 Mat3 frame_from_axis(const Vec3& axis) {
@@ -83,17 +101,18 @@ Obstacle read_obstacle(const YamlReader& r, const YAML::Node& o, const SegmentFr
   else if (shape == "cylinder") ob.shape = ObstacleShape::Cylinder;
   else r.fail(shape_node, fmt::format("{}: shape: expected sphere or cylinder, got '{}'", where, shape));
   ob.joint = frames.segment(r.require_key(o, "segment", where), where + ": segment");
-  ob.centre = frames.to_local_point(ob.joint, r.vec<3>(r.require_key(o, "centre", where), where + ": centre"));
+  ob.centre = frames.to_local_point(ob.joint, point(r, r.require_key(o, "centre", where), where + ": centre"));
   Vec3 axis = Vec3::UnitZ();
   if (ob.shape == ObstacleShape::Cylinder || o["axis"]) {
     const auto an = r.require_key(o, "axis", where);
     axis = r.vec<3>(an, where + ": axis");
+    r.check_magnitude(an, axis, where + ": axis", kMaxDirection);
     if (!(axis.norm() > 1e-9)) r.fail(an, fmt::format("{}: axis must not be zero", where));
   }
   ob.axes = frame_from_axis(frames.to_local_dir(ob.joint, axis.normalized()));
-  ob.radius = r.positive(r.require_key(o, "radius", where), where + ": radius");
+  ob.radius = length(r, r.require_key(o, "radius", where), where + ": radius");
   if (ob.shape == ObstacleShape::Cylinder) {
-    ob.half_length = 0.5 * r.positive(r.require_key(o, "length", where), where + ": length");
+    ob.half_length = 0.5 * length(r, r.require_key(o, "length", where), where + ": length");
     const auto dn = r.require_key(o, "direction", where);
     const double d = r.number(dn, where + ": direction");
     if (d != 1.0 && d != -1.0) r.fail(dn, fmt::format("{}: direction: expected 1 or -1, got {}", where, d));
@@ -141,7 +160,7 @@ void read_path(const YamlReader& r, const YAML::Node& path, const std::string& w
     r.allow_keys(e, {"segment", "at"}, where + ": path point");
     PathPoint p;
     p.joint = frames.segment(r.require_key(e, "segment", where + ": path point"), where + ": segment");
-    p.local = frames.to_local_point(p.joint, r.vec<3>(r.require_key(e, "at", where + ": path point"), where + ": at"));
+    p.local = frames.to_local_point(p.joint, point(r, r.require_key(e, "at", where + ": path point"), where + ": at"));
     if (!line.points.empty()) line.span_obstacle.push_back(pending);
     pending = -1;
     line.points.push_back(p);
@@ -197,22 +216,14 @@ MuscleSet parse(const YAML::Node& root, const std::string& file, const Model& mo
 
 MuscleSet load_muscles_from_string(const std::string& yaml_text, const std::string& name_for_errors,
                                    const Model& model) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(name_for_errors, e.mark.line + 1, e.mark.column + 1, e.msg);
-  }
+  // a syntax error or a second document is an InputError at its position
+  const YAML::Node root = YamlReader(name_for_errors, YamlReader::NumberErrors::muscle_files).parse_document(yaml_text);
   if (!root.IsMap()) throw InputError(name_for_errors, 1, 1, "expected a mapping with 'lines' (and 'obstacles')");
   return parse(root, name_for_errors, model);
 }
 
 MuscleSet load_muscles(const std::string& path, const Model& model) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the muscle file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_muscles_from_string(ss.str(), path, model);
+  return load_muscles_from_string(read_input_file(path, "muscle file"), path, model);
 }
 
 }  // namespace predyn::muscles

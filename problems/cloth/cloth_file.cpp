@@ -9,10 +9,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <optional>
-#include <sstream>
 
 #include "dynamics/yaml_reader.hpp"
 #include "problems/cloth/cloth_pants.hpp"
@@ -40,18 +38,52 @@ E one_of(const YamlReader& r, const YAML::Node& n, const std::string& what,
 
 using cloth::Vec3;
 
-Vec3 vec3(const YamlReader& r, const YAML::Node& n, const std::string& what) {
-  return r.vector(n, what, 3, false, false);
-}
+// The ranges of a garment file's numbers (docs/cloth.md, "Ranges"): beyond them a number is a typo
+// or corrupt, and the simulation would overflow or stall rather than say so.
+constexpr double kMaxLength = 100.0;     ///< m: coordinates, sizes, distances
+constexpr double kMaxDirection = 1e6;    ///< components of a direction (normalized after reading)
+constexpr double kMaxSpeed = 100.0;      ///< m/s
+constexpr double kMaxForce = 1e6;        ///< N
+constexpr double kMaxGravity = 100.0;    ///< m/s², each component
+constexpr double kMaxTime = 1e6;         ///< s
+constexpr double kMaxAngleDeg = 3600.0;  ///< degrees: ten turns
+constexpr double kMaxModulus = 1e12;     ///< Pa: Young's and shear moduli (steel: 2e11)
+constexpr double kMaxThickness = 0.1;    ///< m
+constexpr double kMaxDensity = 1e5;      ///< kg/m³ (osmium: 2.3e4)
+constexpr double kMaxPoisson = 100.0;    ///< |ν₁₂| (the material's own check bounds ν₁₂ν₂₁ < 1)
+constexpr double kMaxScale = 1e6;        ///< dimensionless factors and scales
+constexpr double kMaxStiffness = 1e15;   ///< N/m³, the contact penalty
+constexpr double kMaxFriction = 10.0;    ///< μ
 
-double positive(const YamlReader& r, const YAML::Node& n, const std::string& what) {
-  const double v = r.number(n, what);
-  if (!(v > 0)) r.fail(n, fmt::format("{}: expected a positive number, got {}", what, v));
+/// Three numbers, each of magnitude at most `max_abs` (`unit` for the message).
+Vec3 vec3_within(const YamlReader& r, const YAML::Node& n, const std::string& what, double max_abs,
+                 const std::string& unit) {
+  const Vec3 v = r.vector(n, what, 3, false, false);
+  r.check_magnitude(n, v, what, max_abs, unit);
   return v;
 }
 
+/// A point or an offset: three coordinates within kMaxLength.
+Vec3 vec3(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  return vec3_within(r, n, what, kMaxLength, " m");
+}
+
+/// A number in (0, hi].
+double positive(const YamlReader& r, const YAML::Node& n, const std::string& what, double hi,
+                const std::string& unit = "") {
+  const double v = r.number(n, what);
+  if (!(v > 0)) r.fail(n, fmt::format("{}: expected a positive number, got {}", what, v));
+  if (!(v <= hi)) r.fail(n, fmt::format("{}: expected a number in (0, {:g}]{}, got {}", what, hi, unit, v));
+  return v;
+}
+
+/// A length in (0, kMaxLength].
+double length(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  return positive(r, n, what, kMaxLength, " m");
+}
+
 Vec3 unit(const YamlReader& r, const YAML::Node& n, const std::string& what) {
-  const Vec3 v = vec3(r, n, what);
+  const Vec3 v = vec3_within(r, n, what, kMaxDirection, "");
   if (!(v.norm() > 0)) r.fail(n, what + ": expected a non-zero direction");
   return v.normalized();
 }
@@ -61,7 +93,7 @@ NodePlane read_plane(const YamlReader& r, const YAML::Node& n, const std::string
   NodePlane p;
   p.point = vec3(r, r.require(n, "point", where), where + ".point");
   p.normal = unit(r, r.require(n, "normal", where), where + ".normal");
-  if (YamlReader::present(n["tolerance"])) p.tolerance = positive(r, n["tolerance"], where + ".tolerance");
+  if (YamlReader::present(n["tolerance"])) p.tolerance = length(r, n["tolerance"], where + ".tolerance");
   return p;
 }
 
@@ -100,8 +132,8 @@ cloth::ClothMesh read_tube(const YamlReader& r, const YAML::Node& t) {
   const Vec3 radial = YamlReader::present(t["radial"]) ? unit(r, t["radial"], "garment.tube.radial")
                                                        : frame_from(axis, Vec3::UnitZ()).col(1);
   return cloth::make_tube(vec3(r, r.require(t, "start", "garment.tube"), "garment.tube.start"), axis, radial,
-                          positive(r, r.require(t, "radius", "garment.tube"), "garment.tube.radius"),
-                          positive(r, r.require(t, "length", "garment.tube"), "garment.tube.length"),
+                          length(r, r.require(t, "radius", "garment.tube"), "garment.tube.radius"),
+                          length(r, r.require(t, "length", "garment.tube"), "garment.tube.length"),
                           r.integer(r.require(t, "around", "garment.tube"), "garment.tube.around", 3, 100000),
                           r.integer(r.require(t, "rings", "garment.tube"), "garment.tube.rings", 2, 100000));
 }
@@ -109,7 +141,9 @@ cloth::ClothMesh read_tube(const YamlReader& r, const YAML::Node& t) {
 /// garment.sheet: a flat rectangle of cells_u × cells_v cells spanned by two directions.
 cloth::ClothMesh read_sheet(const YamlReader& r, const YAML::Node& s) {
   r.allow_keys(s, {"origin", "u_axis", "v_axis", "size", "cells"}, "garment.sheet");
-  const Eigen::VectorXd size = r.vector(r.require(s, "size", "garment.sheet"), "garment.sheet.size", 2, false, false);
+  const YAML::Node size_node = r.require(s, "size", "garment.sheet");
+  const Eigen::VectorXd size = r.vector(size_node, "garment.sheet.size", 2, false, false);
+  for (int k = 0; k < 2; ++k) length(r, size_node[k], "garment.sheet.size");
   const YAML::Node cells = r.require(s, "cells", "garment.sheet");
   if (!cells.IsSequence() || cells.size() != 2) r.fail(cells, "garment.sheet.cells: expected [cells_u, cells_v]");
   return cloth::make_sheet(vec3(r, r.require(s, "origin", "garment.sheet"), "garment.sheet.origin"),
@@ -166,6 +200,7 @@ cloth::ClothMesh read_explicit_mesh(const YamlReader& r, const YAML::Node& m) {
   for (int i = 0; i < n; ++i) {
     mesh.positions.col(i) = vec3(r, nodes[i], fmt::format("garment.mesh.nodes[{}]", i));
     puv.col(i) = r.vector(uv[i], fmt::format("garment.mesh.uv[{}]", i), 2, false, false);
+    r.check_magnitude(uv[i], puv.col(i), fmt::format("garment.mesh.uv[{}]", i), kMaxLength, " m");
   }
   read_mesh_triangles(r, tris, puv, n, mesh);
   validate_explicit_mesh(r, m, tris, mesh);
@@ -185,26 +220,19 @@ cloth::ClothMesh read_garment(const YamlReader& r, const YAML::Node& g) {
   }
 }
 
-/// The whole garment file as text, so that a missing file is an InputError naming it.
-std::string read_file_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the garment file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// material: the fabric's orthotropic stiffness, thickness and density, checked by the material itself.
 void read_material(const YamlReader& r, const YAML::Node& root, cloth::FabricMaterial& mat) {
   const YAML::Node m = r.require(root, "material", "garment file");
   r.allow_keys(m, {"young_warp", "young_weft", "shear", "poisson", "thickness", "density", "bending_scale", "compression_stiffness"}, "material");
-  mat.young_warp = positive(r, r.require(m, "young_warp", "material"), "material.young_warp");
-  mat.young_weft = positive(r, r.require(m, "young_weft", "material"), "material.young_weft");
-  mat.shear = positive(r, r.require(m, "shear", "material"), "material.shear");
-  mat.thickness = positive(r, r.require(m, "thickness", "material"), "material.thickness");
-  mat.density = r.number(r.require(m, "density", "material"), "material.density");
-  if (YamlReader::present(m["poisson"])) mat.poisson_warp_weft = r.number(m["poisson"], "material.poisson");
-  if (YamlReader::present(m["bending_scale"])) mat.bending_scale = r.number(m["bending_scale"], "material.bending_scale");
+  mat.young_warp = positive(r, r.require(m, "young_warp", "material"), "material.young_warp", kMaxModulus, " Pa");
+  mat.young_weft = positive(r, r.require(m, "young_weft", "material"), "material.young_weft", kMaxModulus, " Pa");
+  mat.shear = positive(r, r.require(m, "shear", "material"), "material.shear", kMaxModulus, " Pa");
+  mat.thickness = positive(r, r.require(m, "thickness", "material"), "material.thickness", kMaxThickness, " m");
+  mat.density = r.number_in(r.require(m, "density", "material"), "material.density", 0.0, kMaxDensity, " kg/m^3");
+  if (YamlReader::present(m["poisson"]))
+    mat.poisson_warp_weft = r.number_in(m["poisson"], "material.poisson", -kMaxPoisson, kMaxPoisson);
+  if (YamlReader::present(m["bending_scale"]))
+    mat.bending_scale = r.number_in(m["bending_scale"], "material.bending_scale", 0.0, kMaxScale);
   if (YamlReader::present(m["compression_stiffness"])) {
     mat.compression_stiffness = r.number(m["compression_stiffness"], "material.compression_stiffness");
     if (!(mat.compression_stiffness >= 0.0 && mat.compression_stiffness <= 1.0))
@@ -272,8 +300,9 @@ cloth::BodyMotion read_body_motion(const YamlReader& r, const YAML::Node& m, con
   if (!angles.IsSequence() || angles.size() != times.size())
     r.fail(angles, fmt::format("{}.angles_deg: expected {} angles (one per time)", where, times.size()));
   for (std::size_t i = 0; i < times.size(); ++i) {
-    mo.times.push_back(r.number(times[i], where + ".times"));
-    mo.angles.push_back(r.number(angles[i], where + ".angles_deg") * std::numbers::pi / 180.0);
+    mo.times.push_back(r.number_in(times[i], where + ".times", -kMaxTime, kMaxTime, " s"));
+    mo.angles.push_back(r.number_in(angles[i], where + ".angles_deg", -kMaxAngleDeg, kMaxAngleDeg, " deg") *
+                        std::numbers::pi / 180.0);
     if (i > 0 && !(mo.times[i] > mo.times[i - 1])) r.fail(times[i], where + ".times: expected increasing times");
   }
   return mo;
@@ -333,7 +362,7 @@ void read_attached(const YamlReader& r, const YAML::Node& e, const std::string& 
 /// boundary.pulled: the plane's nodes follow a path at a constant velocity.
 void read_pulled(const YamlReader& r, const YAML::Node& e, const std::string& where, cloth::ClothModel& model) {
   r.allow_keys(e, {"plane", "velocity"}, where);
-  const Vec3 v = vec3(r, r.require(e, "velocity", where), where + ".velocity");
+  const Vec3 v = vec3_within(r, r.require(e, "velocity", where), where + ".velocity", kMaxSpeed, " m/s");
   const YAML::Node pl = r.require(e, "plane", where);
   for (int i : select(r, pl, model.mesh, read_plane(r, pl, where + ".plane"), where)) {
     model.constraints[i].rule = cloth::NodeRule::path;
@@ -359,6 +388,8 @@ void read_belt(const YamlReader& r, const YAML::Node& e, const std::string& wher
   r.allow_keys(e, {"plane", "tension"}, where);
   cloth::Belt belt;
   belt.tension = r.number(r.require(e, "tension", where), where + ".tension");
+  if (belt.tension > kMaxForce)
+    r.fail(e["tension"], fmt::format("{}.tension: expected a tension in [0, {:g}] N, got {}", where, kMaxForce, belt.tension));
   if (!(belt.tension >= 0.0)) r.fail(e["tension"], fmt::format("{}.tension: expected a tension >= 0 N, got {}", where, belt.tension));
   const YAML::Node pl = r.require(e, "plane", where);
   const NodePlane plane = read_plane(r, pl, where + ".plane");
@@ -371,7 +402,7 @@ void read_belt(const YamlReader& r, const YAML::Node& e, const std::string& wher
 /// boundary.load: a total force shared equally by the plane's nodes.
 void read_load(const YamlReader& r, const YAML::Node& e, const std::string& where, cloth::ClothModel& model) {
   r.allow_keys(e, {"plane", "total_force"}, where);
-  const Vec3 f = vec3(r, r.require(e, "total_force", where), where + ".total_force");
+  const Vec3 f = vec3_within(r, r.require(e, "total_force", where), where + ".total_force", kMaxForce, " N");
   const YAML::Node pl = r.require(e, "plane", where);
   const auto nodes = select(r, pl, model.mesh, read_plane(r, pl, where + ".plane"), where);
   for (int i : nodes) model.applied_forces.col(i) += f / static_cast<double>(nodes.size());
@@ -399,15 +430,19 @@ void read_contact(const YamlReader& r, const YAML::Node& root, cloth::ContactPar
   if (!YamlReader::present(root["contact"])) return;
   const YAML::Node c = root["contact"];
   r.allow_keys(c, {"stiffness", "friction", "slip_smoothing", "slip_speed", "offset"}, "contact");
-  if (YamlReader::present(c["stiffness"])) contact.stiffness_per_area = positive(r, c["stiffness"], "contact.stiffness");
+  if (YamlReader::present(c["stiffness"]))
+    contact.stiffness_per_area = positive(r, c["stiffness"], "contact.stiffness", kMaxStiffness, " N/m^3");
   if (YamlReader::present(c["friction"])) {
     contact.friction = r.number(c["friction"], "contact.friction");
     if (contact.friction < 0) r.fail(c["friction"], "contact.friction: expected μ >= 0");
+    if (contact.friction > kMaxFriction)
+      r.fail(c["friction"], fmt::format("contact.friction: expected μ <= {:g}, got {}", kMaxFriction, contact.friction));
   }
-  if (YamlReader::present(c["slip_smoothing"]))
-    contact.slip_smoothing = positive(r, c["slip_smoothing"], "contact.slip_smoothing");
-  if (YamlReader::present(c["offset"])) contact.offset = r.number(c["offset"], "contact.offset");
-  if (YamlReader::present(c["slip_speed"])) contact.slip_speed = positive(r, c["slip_speed"], "contact.slip_speed");
+  if (YamlReader::present(c["slip_smoothing"])) contact.slip_smoothing = length(r, c["slip_smoothing"], "contact.slip_smoothing");
+  if (YamlReader::present(c["offset"]))
+    contact.offset = r.number_in(c["offset"], "contact.offset", -kMaxLength, kMaxLength, " m");
+  if (YamlReader::present(c["slip_speed"]))
+    contact.slip_speed = positive(r, c["slip_speed"], "contact.slip_speed", kMaxSpeed, " m/s");
 }
 
 /// simulation's named choices: integration, proximal centre, factorization and membrane Hessian.
@@ -439,27 +474,33 @@ void read_solver_switches_and_tolerances(const YamlReader& r, const YAML::Node& 
   if (YamlReader::present(s["krylov_iterations"]))
     so.krylov_iterations = r.integer(s["krylov_iterations"], "simulation.krylov_iterations", 0, 10000);
   if (YamlReader::present(s["krylov_tolerance"])) {
-    so.krylov_tolerance = positive(r, s["krylov_tolerance"], "simulation.krylov_tolerance");
+    so.krylov_tolerance = positive(r, s["krylov_tolerance"], "simulation.krylov_tolerance", kMaxScale);
     if (!(so.krylov_tolerance < 1.0)) r.fail(s["krylov_tolerance"], "simulation.krylov_tolerance: expected a value in (0, 1)");
   }
   if (YamlReader::present(s["early_lag_tolerance_factor"])) {
     so.early_lag_tolerance_factor = r.number(s["early_lag_tolerance_factor"], "simulation.early_lag_tolerance_factor");
     if (!(so.early_lag_tolerance_factor >= 1.0))
       r.fail(s["early_lag_tolerance_factor"], "simulation.early_lag_tolerance_factor: expected a factor >= 1");
+    if (!(so.early_lag_tolerance_factor <= kMaxScale))
+      r.fail(s["early_lag_tolerance_factor"],
+             fmt::format("simulation.early_lag_tolerance_factor: expected a factor <= {:g}, got {}", kMaxScale,
+                         so.early_lag_tolerance_factor));
   }
 }
 
 /// simulation's Newton limits, step lengths and distances.
 void read_solver_limits(const YamlReader& r, const YAML::Node& s, cloth::SolverOptions& so) {
-  if (YamlReader::present(s["force_tolerance"])) so.force_tolerance = positive(r, s["force_tolerance"], "simulation.force_tolerance");
+  if (YamlReader::present(s["force_tolerance"]))
+    so.force_tolerance = positive(r, s["force_tolerance"], "simulation.force_tolerance", kMaxForce, " N");
   if (YamlReader::present(s["max_newton_iterations"]))
     so.max_newton_iterations = r.integer(s["max_newton_iterations"], "simulation.max_newton_iterations", 1, 100000);
   if (YamlReader::present(s["lag_iterations"])) so.max_lag_iterations = r.integer(s["lag_iterations"], "simulation.lag_iterations", 1, 100);
-  if (YamlReader::present(s["max_step_length"])) so.max_step_length = positive(r, s["max_step_length"], "simulation.max_step_length");
-  if (YamlReader::present(s["proximal_scale"])) so.proximal_scale = positive(r, s["proximal_scale"], "simulation.proximal_scale");
-  if (YamlReader::present(s["carry_distance"])) so.carry_distance = positive(r, s["carry_distance"], "simulation.carry_distance");
+  if (YamlReader::present(s["max_step_length"])) so.max_step_length = length(r, s["max_step_length"], "simulation.max_step_length");
+  if (YamlReader::present(s["proximal_scale"]))
+    so.proximal_scale = positive(r, s["proximal_scale"], "simulation.proximal_scale", kMaxScale);
+  if (YamlReader::present(s["carry_distance"])) so.carry_distance = length(r, s["carry_distance"], "simulation.carry_distance");
   if (YamlReader::present(s["self_contact_distance"]))
-    so.self_contact_distance = positive(r, s["self_contact_distance"], "simulation.self_contact_distance");
+    so.self_contact_distance = length(r, s["self_contact_distance"], "simulation.self_contact_distance");
   if (YamlReader::present(s["step_halvings"])) so.max_step_halvings = r.integer(s["step_halvings"], "simulation.step_halvings", 0, 20);
 }
 
@@ -468,7 +509,7 @@ void read_simulation(const YamlReader& r, const YAML::Node& root, ClothScenario&
   const YAML::Node s = r.require(root, "simulation", "garment file");
   r.allow_keys(s, {"duration", "steps", "settle_steps", "integration", "force_tolerance", "max_newton_iterations", "lag_iterations", "step_halvings", "max_step_length", "factorization", "membrane_hessian", "early_lag_tolerance_factor", "step_expansion", "project_predictor", "krylov_iterations", "krylov_tolerance", "carry_distance", "proximal_centre", "proximal_scale", "self_contact_distance"},
                "simulation");
-  sc.duration = positive(r, r.require(s, "duration", "simulation"), "simulation.duration");
+  sc.duration = positive(r, r.require(s, "duration", "simulation"), "simulation.duration", kMaxTime, " s");
   sc.steps = r.integer(r.require(s, "steps", "simulation"), "simulation.steps", 1, 1000000);
   if (YamlReader::present(s["settle_steps"])) sc.settle_steps = r.integer(s["settle_steps"], "simulation.settle_steps", 0, 10000);
   auto& so = sc.model.solver;
@@ -522,15 +563,18 @@ void read_output(const YamlReader& r, const YAML::Node& root, const Wearer* wear
   }
   if (YamlReader::present(o["frames_every"])) sc.frames_every = r.integer(o["frames_every"], "output.frames_every", 1, 1000000);
   if (YamlReader::present(o["snapshots_deg"]))
-    for (const auto& a : o["snapshots_deg"]) sc.snapshot_angles_deg.push_back(r.number(a, "output.snapshots_deg"));
+    for (const auto& a : o["snapshots_deg"])
+      sc.snapshot_angles_deg.push_back(r.number_in(a, "output.snapshots_deg", -kMaxAngleDeg, kMaxAngleDeg, " deg"));
 }
 
 }  // namespace
 
 ClothScenario load_cloth_scenario(const std::string& path) {
-  const std::string text = read_file_text(path);
   const YamlReader r(path);
-  const YAML::Node root = r.parse_document(text);
+  const YAML::Node root = r.parse_file("garment file");
+  // an empty file or a lone scalar has no position of its own: the error names the file's start
+  if (!root.IsMap())
+    throw InputError(path, 1, 1, "garment file: expected a mapping with 'name', 'material', 'garment' and 'simulation'");
   r.allow_keys(root, {"name", "material", "garment", "bodies", "motion", "boundary", "gravity", "contact", "simulation", "output", "wearer"},
                "garment file");
   ClothScenario sc;
@@ -548,7 +592,8 @@ ClothScenario load_cloth_scenario(const std::string& path) {
   read_bodies(r, root, wearer.has_value(), model);
   read_motions(r, root, model);
   read_boundary(r, root, model);
-  if (YamlReader::present(root["gravity"])) model.gravity = vec3(r, root["gravity"], "gravity");
+  if (YamlReader::present(root["gravity"]))
+    model.gravity = vec3_within(r, root["gravity"], "gravity", kMaxGravity, " m/s^2");
   read_contact(r, root, model.contact);
   read_simulation(r, root, sc);
   read_output(r, root, wearer ? &*wearer : nullptr, sc);

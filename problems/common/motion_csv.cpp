@@ -3,17 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <iterator>
-#include <memory>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
 
 #include "dynamics/input_error.hpp"
+#include "dynamics/input_file.hpp"
 
 namespace predyn {
 
@@ -105,28 +103,16 @@ namespace {
 
 constexpr std::string_view kBlank = " \t\r\v\f";
 
+// What a motion file may hold. Beyond these a value is corrupt, not a motion: a sample spacing of
+// 1e-300 s or a q of 1e308 overflows the spline's derivatives and every torque comes out NaN.
+constexpr double kMinTimeStep = 1e-6;   ///< s between two samples
+constexpr double kMaxTime = 1e6;        ///< |t|, s
+constexpr double kMaxJointValue = 1e6;  ///< |q|, |q̇|, |q̈| in the file (rad, m, per s, per s²)
+
 std::string_view trim(std::string_view s) {
   const auto b = s.find_first_not_of(kBlank);
   if (b == std::string_view::npos) return {};
   return s.substr(b, s.find_last_not_of(kBlank) - b + 1);
-}
-
-std::string read_whole_file(const std::string& path) {
-  // C stdio rather than iostreams: it reports *why* (errno), e.g. ENOENT, EACCES, EISDIR.
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) {
-    const int err = errno;
-    throw InputError(path, 0, 0, fmt::format("cannot open the motion file for reading: {}", std::generic_category().message(err)));
-  }
-  std::string text;
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f.get())) > 0) text.append(buf, n);
-  if (std::ferror(f.get())) {
-    const int err = errno;
-    throw InputError(path, 0, 0, fmt::format("cannot read the motion file: {}", std::generic_category().message(err)));
-  }
-  return text;
 }
 
 /// Splits one line (already without its '\n') at commas; fields are trimmed.
@@ -329,6 +315,7 @@ class MotionParser {
       for (std::size_t c = 0; c < ncol; ++c) {
         const int col = static_cast<int>(c) + 1;
         double v = 0.0;
+        const bool is_time = columns_[c].kind == Kind::Time;
         if (fields[c].empty())
           fail(line, col, fmt::format("expected a number in column '{}', found an empty field", column_name(c)));
         const Parsed p = parse_double(fields[c], v);
@@ -340,11 +327,21 @@ class MotionParser {
                                       column_name(c), fields[c]));
         if (!std::isfinite(v))
           fail(line, col, fmt::format("expected a finite number in column '{}', found '{}'", column_name(c), fields[c]));
+        const double limit = is_time ? kMaxTime : kMaxJointValue;
+        if (!(std::abs(v) <= limit))
+          fail(line, col,
+               fmt::format("expected a number in [-{:g}, {:g}]{} in column '{}', found '{}'", limit, limit,
+                           is_time ? " s" : " (rad, m and their rates)", column_name(c), fields[c]));
         values.push_back(v);
       }
       const double t = values[values.size() - ncol + static_cast<std::size_t>(time_column_ - 1)];
       if (!mo.time.empty() && !(t > mo.time.back()))
         fail(line, time_column_, fmt::format("time must be strictly increasing: {} follows {} on line {}", fields[time_column_ - 1], mo.time.back(), prev_time_line));
+      if (!mo.time.empty() && !(t - mo.time.back() >= kMinTimeStep))
+        fail(line, time_column_,
+             fmt::format("time step {:g} s after line {} is below {:g} s: samples this close make the derived "
+                         "velocities and accelerations meaningless",
+                         t - mo.time.back(), prev_time_line, kMinTimeStep));
       mo.time.push_back(t);
       prev_time_line = line;
     }
@@ -405,7 +402,7 @@ class MotionParser {
 }  // namespace
 
 Motion read_motion_csv(const std::string& path, const Model& model) {
-  const std::string text = read_whole_file(path);
+  const std::string text = read_input_file(path, "motion file");
   return MotionParser(path, model).parse(text);
 }
 

@@ -10,13 +10,13 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
 #include "dynamics/data.hpp"
+#include "dynamics/input_file.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/model_io.hpp"
 
@@ -35,6 +35,13 @@ namespace {
 
 using ocp::VecX;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// A phase lasts between a microsecond and about eleven days: beyond, a duration is a typo, and a T
+/// of 1e-300 or 1e300 over- or underflows the 1/T and 1/T² that scale q̇ and q̈.
+constexpr double kMinDuration = 1e-6, kMaxDuration = 1e6;
+/// At most this many values per phase (decision variables, or node values of its channels): each
+/// integer has its own range, but a product such as dimension × control_points could ask for
+/// terabytes.
+constexpr long long kMaxPhaseValues = 10000000;
 
 std::vector<std::string> index_names(int n) {
   std::vector<std::string> v;
@@ -53,8 +60,7 @@ struct Csv {
 };
 
 Csv read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the solution file for reading");
+  std::istringstream in(read_input_file(path, "solution file"));
   Csv csv;
   std::string line;
   int ln = 0;
@@ -131,8 +137,9 @@ class Loader {
   void load_model(const YAML::Node& n) {
     const std::string rel = r_.str(n, "model");
     const std::string path = resolve(rel);
+    // exists, not is_regular_file: a folder or a device reaches read_input_file, which says what it is
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
+    if (!std::filesystem::exists(path, ec))
       r_.fail(n, fmt::format("model: file '{}' not found (looked for '{}'; paths are relative to the problem file's "
                              "directory)",
                              rel, path));
@@ -144,6 +151,7 @@ class Loader {
     if (dn.IsScalar()) {
       const double T = r_.number(dn, w + " duration");
       if (!(T > 0.0)) r_.fail(dn, fmt::format("{} duration: expected a positive number of seconds, got {}", w, T));
+      in_duration_range(dn, T, w + " duration");
       return ocp::Duration::fixed(T);
     }
     if (!dn.IsMap())
@@ -156,6 +164,8 @@ class Loader {
     const double hi = r_.number(r_.require(dn, "upper", w + " duration"), w + " duration.upper");
     if (!(lo > 0.0 && lo <= hi))
       r_.fail(dn, fmt::format("{} duration: expected 0 < lower <= upper, got [{}, {}]", w, lo, hi));
+    in_duration_range(dn["lower"], lo, w + " duration.lower");
+    in_duration_range(dn["upper"], hi, w + " duration.upper");
     double guess = 0.5 * (lo + hi);
     if (YamlReader::present(dn["guess"])) {
       guess = r_.number(dn["guess"], w + " duration.guess");
@@ -163,6 +173,18 @@ class Loader {
         r_.fail(dn["guess"], fmt::format("{} duration.guess {} is outside [lower, upper] = [{}, {}]", w, guess, lo, hi));
     }
     return ocp::Duration::variable(guess, lo, hi);
+  }
+
+  /// A phase's size, `count` values (`what`: how it is made), at most kMaxPhaseValues.
+  void check_phase_size(const YAML::Node& at, const std::string& w, const std::string& what, long long count) const {
+    if (count > kMaxPhaseValues)
+      r_.fail(at, fmt::format("{}: {} = {} values, more than the {} a phase may have", w, what, count, kMaxPhaseValues));
+  }
+
+  /// A phase duration T (fixed, or a free one's lower or upper bound) in [kMinDuration, kMaxDuration].
+  void in_duration_range(const YAML::Node& n, double T, const std::string& what) const {
+    if (!(T >= kMinDuration && T <= kMaxDuration))
+      r_.fail(n, fmt::format("{}: expected seconds in [{:g}, {:g}], got {}", what, kMinDuration, kMaxDuration, T));
   }
 
   void load_phase(const YAML::Node& pn) {
@@ -213,6 +235,9 @@ class Loader {
         if (q == ocp::Quadrature::Simpson && nodes % 2 == 0)
           r_.fail(nodes_n, fmt::format("{}: Simpson quadrature needs an odd number of nodes, got {}", w, nodes));
         if (dim < 0) r_.fail(pn, w + ": a bspline phase needs 'dimension: n' or 'from_model: true'");
+        check_phase_size(par["control_points"], w, fmt::format("dimension {} x control_points {}", dim, cps),
+                         static_cast<long long>(dim) * cps);
+        check_phase_size(nodes_n, w, fmt::format("dimension {} x nodes {}", dim, nodes), static_cast<long long>(dim) * nodes);
         info.id = P.add_bspline_phase(info.name, dim, degree, cps, dur, nodes, q);
         info.bspline = true;
         info.channels = {"q", "qd", "qdd"};
@@ -232,14 +257,18 @@ class Loader {
         const int intervals =
             r_.integer(r_.require(par, "intervals", w + " parametrization"), w + " intervals", 1, 10000000);
         const YAML::Node dn = r_.require(par, "dynamics", w + " parametrization");
-        YAML::Node dname = dn;
-        if (dn.IsMap()) dname = r_.require(dn, "type", w + " dynamics");
+        // initialized, not assigned: assigning one YAML::Node to another rebinds the node they share,
+        // which would turn the `dynamics` mapping itself into its type and lose its parameters
+        const YAML::Node dname = dn.IsMap() ? r_.require(dn, "type", w + " dynamics") : dn;
         const std::string ode_name = r_.str(dname, w + " dynamics");
         const OdeFactory* f = odes_.find(ode_name);
         if (!f)
           r_.fail(dname, fmt::format("{}: unknown dynamics '{}' (registered: {})", w, ode_name, join_names(odes_.names())));
         const OdeContext oc{r_, dn, dim, size_node, out_.model.get(), info.from_model};
         const OdeModel om = (*f)(oc);
+        const long long grid = scheme == ocp::CollocationScheme::HermiteSimpson ? 2LL * intervals + 1 : intervals + 1LL;
+        check_phase_size(par["intervals"], w, fmt::format("(states {} + controls {}) x {} nodes", om.nx, om.nu, grid),
+                         (static_cast<long long>(om.nx) + om.nu) * grid);
         info.id = P.add_collocation_phase(info.name, om.nx, om.nu, intervals, dur, scheme, om.ode);
         info.bspline = false;
         info.dynamics = ode_name;
@@ -354,7 +383,7 @@ class Loader {
     const std::string rel = r_.str(n, w + " initial_guess.solution");
     const std::string path = resolve(rel);
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
+    if (!std::filesystem::exists(path, ec))
       r_.fail(n, fmt::format("{} initial_guess.solution: file '{}' not found (looked for '{}')", w, rel, path));
     const Csv csv = read_csv(path);
     const int tcol = csv.column("time"), pcol = csv.column("phase");
@@ -366,6 +395,10 @@ class Loader {
       r_.fail(n, fmt::format("{}: solution file '{}' has {} rows for phase index {} (need at least 2)", w, path,
                              rows.size(), ph.id.index));
     const double t0 = (*rows.front())[tcol], t1 = (*rows.back())[tcol];
+    for (const auto* row : rows)
+      if (!(std::abs((*row)[tcol]) < kSolverInfinity))
+        r_.fail(n, fmt::format("{}: solution file '{}' has a time {} beyond the magnitude {:g} (the solver's infinity)",
+                               w, path, (*row)[tcol], kSolverInfinity));
     for (size_t i = 1; i < rows.size(); ++i)
       if (!((*rows[i])[tcol] >= (*rows[i - 1])[tcol]) || !(t1 > t0))
         r_.fail(n, fmt::format("{}: solution file '{}': time must increase within phase index {}", w, path, ph.id.index));
@@ -391,6 +424,10 @@ class Loader {
       for (int s = 0; s < m; ++s)
         for (int i = 0; i < size; ++i) Y(s, i) = (*rows[s])[cols[i]];
       if (!Y.allFinite()) r_.fail(n, fmt::format("{}: solution file '{}' has non-finite values for this phase", w, path));
+      if (Y.size() > 0 && !(Y.cwiseAbs().maxCoeff() < kSolverInfinity))
+        r_.fail(n, fmt::format("{}: solution file '{}' has values of magnitude {:g} or more (the solver's infinity) for "
+                               "this phase",
+                               w, path, kSolverInfinity));
       const ocp::VariableId v = P.trajectory_variable(ph.id, which_block(ph, c));
       const int nrows = P.variable_size(v) / size;
       VecX init(nrows * size);
@@ -477,6 +514,7 @@ LoadedProblem load_problem_from_string(const std::string& yaml_text, const std::
 }
 
 void read_solver_options(const YamlReader& r_, const YAML::Node& sn, solvers::SolverOptions& o) {
+  constexpr double kMaxWallTime = 1e7;  // s
   if (!YamlReader::present(sn)) return;
   r_.allow_keys(sn, {"name", "hessian", "tolerance", "max_iterations", "max_wall_time", "options"}, "solver");
   if (YamlReader::present(sn["name"])) {
@@ -494,6 +532,7 @@ void read_solver_options(const YamlReader& r_, const YAML::Node& sn, solvers::So
   if (YamlReader::present(sn["tolerance"])) {
     o.tolerance = r_.number(sn["tolerance"], "solver tolerance");
     if (!(o.tolerance > 0.0)) r_.fail(sn["tolerance"], fmt::format("solver tolerance must be > 0, got {}", o.tolerance));
+    if (!(o.tolerance <= 1.0)) r_.fail(sn["tolerance"], fmt::format("solver tolerance must be <= 1, got {}", o.tolerance));
   }
   if (YamlReader::present(sn["max_iterations"]))
     o.max_iterations = r_.integer(sn["max_iterations"], "solver max_iterations", 0, std::numeric_limits<int>::max());
@@ -501,6 +540,9 @@ void read_solver_options(const YamlReader& r_, const YAML::Node& sn, solvers::So
     o.max_wall_time = r_.number(sn["max_wall_time"], "solver max_wall_time");
     if (!(o.max_wall_time > 0.0))
       r_.fail(sn["max_wall_time"], fmt::format("solver max_wall_time must be > 0 s, got {}", o.max_wall_time));
+    if (!(o.max_wall_time <= kMaxWallTime))
+      r_.fail(sn["max_wall_time"],
+              fmt::format("solver max_wall_time must be <= {:g} s (about four months), got {}", kMaxWallTime, o.max_wall_time));
   }
   if (const YAML::Node opts = sn["options"]; YamlReader::present(opts)) {
     if (!opts.IsMap()) r_.fail(opts, "solver options: expected a mapping name: value (passed to the solver as is)");
@@ -521,11 +563,7 @@ void read_solver_options(const YamlReader& r_, const YAML::Node& sn, solvers::So
   }
 }
 LoadedProblem load_problem_file(const std::string& path, const TermRegistry& terms, const OdeRegistry& odes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "cannot open the problem file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_text(ss.str(), path, terms, odes);
+  return load_text(read_input_file(path, "problem file"), path, terms, odes);
 }
 
 std::vector<std::string> solution_columns(const LoadedProblem& lp, int p) {

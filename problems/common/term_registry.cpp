@@ -86,7 +86,10 @@ double TermContext::weight() const {
   used_weight_ = true;
   const YAML::Node n = node_["weight"];
   if (!YamlReader::present(n)) return 1.0;
-  return reader_.number(n, fmt::format("term '{}' ({}): weight", name_, type_));
+  const double w = reader_.number(n, fmt::format("term '{}' ({}): weight", name_, type_));
+  // a negative weight turns a minimized cost into a maximized one: unbounded, or silently wrong
+  if (!(w >= 0.0)) fail(n, fmt::format("weight: expected a cost weight >= 0, got {}", w));
+  return w;
 }
 
 Where TermContext::where(std::optional<Where> fallback) const {
@@ -242,6 +245,18 @@ Eigen::VectorXd TermContext::values(const YAML::Node& n, const std::string& what
   return reader_.vector(n, fmt::format("term '{}' ({}): {}", name_, type_, what), size, true, allow_infinite);
 }
 
+namespace {
+/// Per-component cost weights: `values` that must all be >= 0 (a negative one maximizes its part).
+Eigen::VectorXd cost_weights(const TermContext& c, const YAML::Node& n, int size) {
+  const Eigen::VectorXd w = c.values(n, "weights", size);
+  for (int i = 0; i < size; ++i)
+    if (!(w[i] >= 0.0))
+      c.fail(n.IsSequence() && static_cast<int>(n.size()) == size ? n[i] : n,
+             fmt::format("weights: expected weights >= 0, got {}", w[i]));
+  return w;
+}
+}  // namespace
+
 std::pair<Eigen::VectorXd, Eigen::VectorXd> TermContext::bounds(const YAML::Node& p, int size) const {
   const YAML::Node v = p["value"], lo = p["lower"], hi = p["upper"];
   const bool has_v = YamlReader::present(v), has_lo = YamlReader::present(lo), has_hi = YamlReader::present(hi);
@@ -337,7 +352,7 @@ void integral_squares_term(const TermContext& c) {
   const int ch = c.channel(ph, c.require(p, "channel"));
   const std::vector<int> comps = c.components(ph, ch, p["components"]);
   const int m = static_cast<int>(comps.size());
-  const VecX w = YamlReader::present(p["weights"]) ? c.values(p["weights"], "weights", m) : VecX::Ones(m);
+  const VecX w = YamlReader::present(p["weights"]) ? cost_weights(c, p["weights"], m) : VecX::Ones(m);
   const VecX r = YamlReader::present(p["reference"]) ? c.values(p["reference"], "reference", m) : VecX::Zero(m);
   auto sq = std::make_shared<ocp::WeightedSquaresTerm>(w, r);
   c.problem().add_integral_cost(
@@ -359,7 +374,7 @@ void minmax_term(const TermContext& c) {
   const int ch = c.channel(ph, c.require(p, "channel"));
   const std::vector<int> comps = c.components(ph, ch, p["components"]);
   const int m = static_cast<int>(comps.size());
-  const VecX w = YamlReader::present(p["weights"]) ? c.values(p["weights"], "weights", m) : VecX::Ones(m);
+  const VecX w = YamlReader::present(p["weights"]) ? cost_weights(c, p["weights"], m) : VecX::Ones(m);
   auto id = LinearTerm::identity(m, c.component_names(ph, ch, comps));
   std::vector<ocp::OcpProblem::EpigraphItem> items;
   for (int k : c.nodes(ph, c.where(Where::all())))
@@ -433,7 +448,7 @@ VecX torque_weights(const TermContext& c, const YAML::Node& p, const std::vector
   const bool normalize = YamlReader::present(p["normalize"]) &&
                          c.reader().boolean(p["normalize"], fmt::format("term '{}' ({}): normalize", c.name(), c.type()));
   if (has_w && normalize) c.fail(p["weights"], "give either 'weights' or 'normalize: true', not both");
-  if (has_w) return c.values(p["weights"], "weights", m);
+  if (has_w) return cost_weights(c, p["weights"], m);
   VecX w = VecX::Ones(m);
   if (!normalize) return w;
   const Model& model = c.require_model();
@@ -516,6 +531,7 @@ OdeModel brachistochrone_ode(const OdeContext& c) {
   if (YamlReader::present(p["gravity"])) {
     g = c.reader.number(p["gravity"], "brachistochrone gravity");
     if (g <= 0.0) c.reader.fail(p["gravity"], fmt::format("brachistochrone gravity must be > 0, got {}", g));
+    if (g > 100.0) c.reader.fail(p["gravity"], fmt::format("brachistochrone gravity must be <= 100 m/s^2, got {}", g));
   }
   OdeModel m;
   m.ode = std::make_shared<ocp::BrachistochroneOde>(g);

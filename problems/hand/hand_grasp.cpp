@@ -27,6 +27,15 @@ inline Mat3 skew(const Vec3& v) {
   return S;
 }
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The ranges of a grasp's numbers (docs/hand.md, "Ranges"): objects a hand holds, with a wide margin.
+constexpr double kMaxObjectSize = 1.0;       ///< m: a radius, a length, a box side
+constexpr double kMaxObjectPosition = 10.0;  ///< m, each coordinate
+constexpr double kMaxObjectMass = 100.0;     ///< kg
+constexpr double kMaxFriction = 10.0;        ///< μ
+constexpr double kMaxForce = 1e4;            ///< N: min_normal_force, the task wrench's force
+constexpr double kMaxMoment = 1e3;           ///< N m: the task wrench's moment
+constexpr double kMaxDirection = 1e6;        ///< components of an axis (normalized after reading)
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------
@@ -564,6 +573,13 @@ HandPtr load_grasp_hand(const TermContext& c, const YAML::Node& p, const Model& 
   return hand;
 }
 
+/// A direction: three numbers, each of magnitude at most kMaxDirection (normalized by the caller).
+Vec3 direction(const YamlReader& r, const YAML::Node& n, const std::string& what) {
+  const Vec3 v = r.vector(n, what, 3, false, false);
+  r.check_magnitude(n, v, what, kMaxDirection);
+  return v;
+}
+
 /// A box's size and orientation: its x and y axes in the world (y is made orthogonal to x; z = x × y).
 void read_box(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
   const YamlReader& r = c.reader();
@@ -572,9 +588,10 @@ void read_box(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
   const Vec3 size = r.vector(r.require(on, "size", "hand_grasp object"), "box size [x, y, z] (m)", 3, false, false);
   if (size.minCoeff() <= 0) c.fail(on["size"], fmt::format("box size: expected three lengths > 0, got [{}, {}, {}]",
                                                            size.x(), size.y(), size.z()));
+  r.check_magnitude(on["size"], size, "box size [x, y, z]", kMaxObjectSize, " m");
   obj.half_size = size / 2;
-  const Vec3 ex = on["x_axis"] ? Vec3(r.vector(on["x_axis"], "box x_axis", 3, false, false)) : Vec3::UnitX();
-  Vec3 ey = on["y_axis"] ? Vec3(r.vector(on["y_axis"], "box y_axis", 3, false, false)) : Vec3::UnitY();
+  const Vec3 ex = on["x_axis"] ? direction(r, on["x_axis"], "box x_axis") : Vec3::UnitX();
+  Vec3 ey = on["y_axis"] ? direction(r, on["y_axis"], "box y_axis") : Vec3::UnitY();
   if (ex.norm() < 1e-9) c.fail(on["x_axis"], "box x_axis: expected a non-zero vector");
   const Vec3 ux = ex.normalized();
   ey -= ux * ux.dot(ey);
@@ -593,6 +610,8 @@ void read_radius(const TermContext& c, const YAML::Node& on, GraspObject& obj) {
            "object: 'size', 'x_axis' and 'y_axis' are for a box");
   obj.radius = r.number(r.require(on, "radius", "hand_grasp object"), "object radius (m)");
   if (obj.radius <= 0) c.fail(on["radius"], "object radius: expected > 0");
+  if (obj.radius > kMaxObjectSize)
+    c.fail(on["radius"], fmt::format("object radius: expected at most {:g} m, got {}", kMaxObjectSize, obj.radius));
 }
 
 /// A cylinder's length and axis (the z column of its rotation; default y); a sphere takes neither.
@@ -601,7 +620,9 @@ void read_length_and_axis(const TermContext& c, const YAML::Node& on, GraspObjec
   if (obj.shape == GraspObject::Shape::Cylinder) {
     obj.length = r.number(r.require(on, "length", "hand_grasp object"), "object length (m)");
     if (obj.length <= 0) c.fail(on["length"], "object length: expected > 0");
-    Vec3 a = on["axis"] ? Vec3(r.vector(on["axis"], "object axis", 3, false, false)) : Vec3::UnitY();
+    if (obj.length > kMaxObjectSize)
+      c.fail(on["length"], fmt::format("object length: expected at most {:g} m, got {}", kMaxObjectSize, obj.length));
+    Vec3 a = on["axis"] ? direction(r, on["axis"], "object axis") : Vec3::UnitY();
     if (a.norm() < 1e-9) c.fail(on["axis"], "object axis: expected a non-zero vector");
     a.normalize();
     obj.rotation = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), a).toRotationMatrix();
@@ -626,7 +647,10 @@ GraspObject read_grasp_object(const TermContext& c, const YAML::Node& p) {
   else read_radius(c, on, obj);
   obj.mass = r.number(r.require(on, "mass", "hand_grasp object"), "object mass (kg)");
   if (obj.mass < 0) c.fail(on["mass"], "object mass: expected >= 0");
+  if (obj.mass > kMaxObjectMass)
+    c.fail(on["mass"], fmt::format("object mass: expected at most {:g} kg, got {}", kMaxObjectMass, obj.mass));
   obj.position = r.vector(r.require(on, "position", "hand_grasp object"), "object position (m)", 3, false, false);
+  r.check_magnitude(on["position"], obj.position, "object position", kMaxObjectPosition, " m");
   read_length_and_axis(c, on, obj);
   return obj;
 }
@@ -686,10 +710,23 @@ GraspParameters read_grasp_parameters(const TermContext& c, const YAML::Node& p)
   GraspParameters gp;
   gp.friction = p["friction"] ? r.number(p["friction"], "friction") : 0.5;
   if (gp.friction <= 0) c.fail(p["friction"], "friction: expected mu > 0");
+  if (gp.friction > kMaxFriction) c.fail(p["friction"], fmt::format("friction: expected mu <= {:g}, got {}", kMaxFriction, gp.friction));
   gp.max_normal_angle = p["max_normal_angle"] ? r.number(p["max_normal_angle"], "max_normal_angle (deg)") : 30.0;
   if (gp.max_normal_angle <= 0 || gp.max_normal_angle >= 90) c.fail(p["max_normal_angle"], "max_normal_angle: expected degrees in (0, 90)");
-  gp.min_normal_force = p["min_normal_force"] ? r.number(p["min_normal_force"], "min_normal_force (N)") : 0.0;
-  if (p["task_wrench"]) gp.task_wrench = r.vector(p["task_wrench"], "task_wrench [fx, fy, fz, mx, my, mz]", 6, false, false);
+  // a negative minimum would let the hand pull on the object (f_n >= min_normal_force)
+  gp.min_normal_force =
+      p["min_normal_force"] ? r.number_in(p["min_normal_force"], "min_normal_force", 0.0, kMaxForce, " N") : 0.0;
+  if (p["task_wrench"]) {
+    const YAML::Node tw = p["task_wrench"];
+    gp.task_wrench = r.vector(tw, "task_wrench [fx, fy, fz, mx, my, mz]", 6, false, false);
+    for (int i = 0; i < 6; ++i) {
+      const bool force = i < 3;
+      const double limit = force ? kMaxForce : kMaxMoment;
+      if (!(std::abs(gp.task_wrench[i]) <= limit))
+        r.fail(tw[i], fmt::format("task_wrench {}: expected numbers in [-{:g}, {:g}] {}, got {}", force ? "force" : "moment",
+                                  limit, limit, force ? "N" : "N m", gp.task_wrench[i]));
+    }
+  }
   gp.objective = p["objective"] ? r.str(p["objective"], "objective") : std::string("squares");
   if (gp.objective != "squares" && gp.objective != "minmax")
     c.fail(p["objective"], fmt::format("objective: expected squares or minmax, got '{}'", gp.objective));

@@ -4,8 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <initializer_list>
 
 #include "dynamics/model_io.hpp"
 #include "dynamics/model_reduction.hpp"
@@ -88,8 +87,16 @@ void read_in_range(const YamlReader& r, const YAML::Node& node, const char* key,
   if (!(v > lo && v <= hi)) r.fail(node[key], fmt::format("{}: expected a value in ({}, {}], got {}", key, lo, hi, v));
 }
 
+/// The first of the fields `keys` present in `g`, else `g` itself: where a check across fields points.
+YAML::Node first_present(const YAML::Node& g, std::initializer_list<const char*> keys) {
+  for (const char* k : keys)
+    if (YamlReader::present(g[k])) return g[k];
+  return g;
+}
+
 /// `gait`: step length, speed, the phases of the stride, clearance, friction and the initial stage's
-/// first step.
+/// first step; then the fractions against each other (the contact schedule needs push_off in
+/// [double_support, 0.5) and heel_rocker in (0, double_support]), at the field that breaks it.
 void read_gait(const YamlReader& r, const YAML::Node& g, WalkingStageSpec& s) {
   r.allow_keys(g, {"step_length", "speed", "double_support", "push_off", "heel_rocker", "clearance", "friction", "first_step"}, "gait");
   read_in_range(r, g, "step_length", s.gait.step_length, 0.0, 2.0);
@@ -97,9 +104,20 @@ void read_gait(const YamlReader& r, const YAML::Node& g, WalkingStageSpec& s) {
   read_in_range(r, g, "double_support", s.gait.double_support, 0.0, 0.45);
   read_in_range(r, g, "push_off", s.gait.push_off, 0.0, 0.45);
   read_in_range(r, g, "heel_rocker", s.gait.heel_rocker, 0.0, 0.45);
-  if (YamlReader::present(g["clearance"])) s.gait.clearance = r.number(g["clearance"], "clearance");
+  // the lowest point of the swing foot above the floor at mid-swing: a third of a metre is a high step
+  if (YamlReader::present(g["clearance"]))
+    s.gait.clearance = r.number_in(g["clearance"], "clearance", 0.0, 0.3, " m");
   read_in_range(r, g, "friction", s.gait.friction, 0.0, 5.0);
   read_in_range(r, g, "first_step", s.first_step, 0.0, 2.0);
+  const GaitParameters& gp = s.gait;
+  if (!(gp.push_off >= gp.double_support - 1e-12 && gp.push_off < 0.5 - 1e-12))  // as build_walking_stage
+    r.fail(first_present(g, {"push_off", "double_support"}),
+           fmt::format("gait: the push-off fraction {} must lie in [double support {}, 0.5)", gp.push_off,
+                       gp.double_support));
+  if (!(gp.heel_rocker > 0.0 && gp.heel_rocker <= gp.double_support + 1e-12))
+    r.fail(first_present(g, {"heel_rocker", "double_support"}),
+           fmt::format("gait: the heel-rocker fraction {} must lie in (0, double support {}]", gp.heel_rocker,
+                       gp.double_support));
 }
 
 /// `transcription`: the B-spline (degree, control points), the nodes and the samples between them, and
