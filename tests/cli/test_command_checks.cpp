@@ -365,7 +365,9 @@ TEST(ClothChecks, TheGarmentFileOrAFileAsOutIsRefusedBeforeTheRun) {
 // =============================================================================================
 // 2. Every result is checked finite before it is written (the files are kept, exit status 1).
 
-TEST(SolveChecks, ANonFiniteSolutionExitsOneNamingItsRowAndColumn) {
+// A duration, a moment, a length or a point far enough out to overflow a result is refused as input
+// (the ranges of the format docs), before any result exists: exit 2, nothing written.
+TEST(SolveChecks, ADurationThatWouldOverflowTheSolutionIsRefusedAsInput) {
   TempDir dir;
   // over 1e-200 s, q̈ ~ 1/T² overflows: the solve converges, solution.csv's qdd_0 is ±inf
   write_text(dir / "tiny.yaml", R"(phases:
@@ -381,12 +383,9 @@ terms:
 outputs: {samples: 5}
 )");
   std::ostringstream err;
-  EXPECT_EQ(run_solve(dir / "tiny.yaml", "", "", dir / "out", true, err), 1);
-  EXPECT_TRUE(contains(err.str(), "predyn: error: " + dir / "out/solution.csv" + ":2: column 'qdd_0' (row 1) is -inf"))
-      << err.str();
-  const auto j = nlohmann::json::parse(read_text(dir / "out/summary.json"));
-  EXPECT_EQ(j["status"], "failed");
-  EXPECT_TRUE(contains(j["failure"].get<std::string>(), "qdd_0")) << j.dump(2);
+  EXPECT_EQ(run_solve(dir / "tiny.yaml", "", "", dir / "out", true, err), 2);
+  EXPECT_TRUE(contains(err.str(), "tiny.yaml:3:15: phase 'move' duration: expected seconds in")) << err.str();
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(SolveChecks, TheNanOfAColumnAPhaseDoesNotHaveIsAllowed) {
@@ -415,7 +414,7 @@ outputs: {samples: 3}
   EXPECT_TRUE(contains(read_text(dir / "out/solution.csv"), ",nan")) << read_text(dir / "out/solution.csv");
 }
 
-TEST(HandChecks, NonFiniteTorquesExitOneNamingTheirRowAndColumn) {
+TEST(HandChecks, LoadsThatWouldOverflowTheTorquesAreRefusedAsInput) {
   TempDir dir;
   // two moments of 1.7e308 N m on one link add up to infinity
   write_text(dir / "loads.yaml",
@@ -427,29 +426,29 @@ TEST(HandChecks, NonFiniteTorquesExitOneNamingTheirRowAndColumn) {
   o.out_dir = dir / "out";
   o.quiet = true;
   std::ostringstream out, err;
-  EXPECT_EQ(run_hand_torques(o, out, err), 1);
-  EXPECT_TRUE(contains(err.str(), "predyn: error: " + dir / "out/torques.csv" + ":2: column 'torque' (row 1) is inf"))
-      << err.str();
-  EXPECT_TRUE(fs::exists(dir / "out/summary.json")) << "the results are kept";
+  EXPECT_EQ(run_hand_torques(o, out, err), 2);
+  EXPECT_TRUE(contains(err.str(), "loads.yaml:2:") && contains(err.str(), "load moment (N m): expected")) << err.str();
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
-TEST(InverseDynamicsChecks, NonFiniteTorquesExitOneAndAFolderAsOutputIsRefused) {
+TEST(InverseDynamicsChecks, AMotionThatWouldOverflowTheTorquesAndAFolderAsOutputAreRefused) {
   TempDir dir;
   write_text(dir / "tiny.yaml", test_motion::kTinyModel);
   // q jumping by 3e307 within 0.1 s: the spline's q̈ overflows
   write_text(dir / "m.csv", std::string(test_motion::kTinyHeader) + "0,0,0,0\n0.1,0,3e307,0\n0.2,0,-3e307,0\n0.3,0,0,0\n");
   std::ostringstream err;
-  EXPECT_EQ(run_inverse_dynamics(dir / "tiny.yaml", dir / "m.csv", dir / "tau.csv", err), 1);
-  EXPECT_TRUE(contains(err.str(), "predyn: error: " + dir / "tau.csv" + ":2: column 'tau_")) << err.str();
-  EXPECT_TRUE(fs::exists(dir / "tau.csv"));
+  EXPECT_EQ(run_inverse_dynamics(dir / "tiny.yaml", dir / "m.csv", dir / "tau.csv", err), 2);
+  EXPECT_TRUE(contains(err.str(), "m.csv:3:")) << err.str();
+  EXPECT_FALSE(fs::exists(dir / "tau.csv"));
   // (the nan ZMP of flight samples stays allowed: test_inverse_dynamics_command's FlightSamples...)
   // an output that is a folder is refused before the computation
+  write_text(dir / "ok.csv", std::string(test_motion::kTinyHeader) + "0,0,0,0\n0.1,0,0.1,0\n0.2,0,0.2,0\n0.3,0,0,0\n");
   std::ostringstream err2;
-  EXPECT_EQ(run_inverse_dynamics(dir / "tiny.yaml", dir / "m.csv", dir.path().string(), err2), 2);
+  EXPECT_EQ(run_inverse_dynamics(dir / "tiny.yaml", dir / "ok.csv", dir.path().string(), err2), 2);
   EXPECT_TRUE(contains(err2.str(), "it is a folder")) << err2.str();
 }
 
-TEST(MusclesChecks, NonFiniteResultsExitOneWithEveryFileWritten) {
+TEST(MusclesChecks, PointsThatWouldOverflowTheLengthsAreRefusedAsInput) {
   TempDir dir;
   // an action line between points 3.4e308 m apart: its length overflows
   write_text(dir / "far.yaml",
@@ -458,14 +457,12 @@ TEST(MusclesChecks, NonFiniteResultsExitOneWithEveryFileWritten) {
   MusclesCommandOptions o{kModels + "/whole_body_55dof.yaml", dir / "far.yaml",
                           kSource + "/problems/data/muscles_motion_55dof.csv", dir / "out"};
   std::ostringstream out, err;
-  EXPECT_EQ(run_muscles(o, out, err), 1);
-  EXPECT_TRUE(contains(err.str(), "predyn: error: " + dir / "out/lengths.csv" + ":2: column 'L_far_line' (row 1) is inf"))
-      << err.str();
-  for (const char* f : {"lengths.csv", "moment_arms.csv", "pull.csv", "paths.csv", "skeleton.csv", "status.csv"})
-    EXPECT_TRUE(fs::exists(dir.path() / "out" / f)) << f;
+  EXPECT_EQ(run_muscles(o, out, err), 2);
+  EXPECT_TRUE(contains(err.str(), "far.yaml:5:") && contains(err.str(), "expected numbers in [-100, 100] m")) << err.str();
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
 }
 
-TEST(ClothChecks, ANonFiniteTorqueEndsTheRunWithExitOne) {
+TEST(ClothChecks, ATorquePointThatWouldOverflowTheTorqueIsRefusedAsInput) {
   TempDir dir;
   // a torque point 1.7e308 m away: the resisting torque overflows once the sleeve rests on the forearm
   std::string text = test_cloth::sleeve_text();
@@ -479,13 +476,9 @@ TEST(ClothChecks, ANonFiniteTorqueEndsTheRunWithExitOne) {
   edit("steps: 57 ", "steps: 1 ");
   edit("torque: {body: forearm, point: [0, 0, 0]", "torque: {body: forearm, point: [-1.7e308, 0, 0]");
   std::ostringstream out, err;
-  EXPECT_EQ(run_cloth({test_cloth::write_temp("non_finite", text), dir / "out", true, 0}, out, err), 1);
-  EXPECT_TRUE(contains(err.str(), dir / "out/steps.csv") && contains(err.str(), "column 'resisting_torque_Nm'") &&
-              contains(err.str(), "is inf, not a finite number"))
-      << err.str();
-  const auto j = nlohmann::json::parse(read_text(dir / "out/summary.json"));
-  EXPECT_EQ(j["status"], "failed");
-  EXPECT_TRUE(contains(read_text(dir / "out/steps.csv"), ",inf,")) << "the bad row is kept";
+  const auto refused = [&] { run_cloth({test_cloth::write_temp("non_finite", text), dir / "out", true, 0}, out, err); };
+  EXPECT_THROW(refused(), InputError);
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(WalkChecks, ANonFiniteTrajectoryIsWrittenThenReported) {
