@@ -27,8 +27,10 @@
 #include "dynamics/input_file.hpp"
 #include "dynamics/model_io.hpp"
 #include "dynamics/muscles/muscle_io.hpp"
+#include "support/isolated_call.hpp"
 
 using namespace predyn;
+using namespace predyn::test_isolated;
 namespace fs = std::filesystem;
 
 namespace {
@@ -64,84 +66,6 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-/// What a call did when run in a child process: returned, threw an InputError (its message) or
-/// anything else, or was still running after the timeout (a read that blocks or never ends).
-struct Outcome {
-  enum Kind { returned,
-              input_error,
-              other_exception,
-              blocked,
-              died } kind = died;
-  std::string message;
-};
-
-std::string describe(const Outcome& o) {
-  static const char* names[] = {"returned", "InputError", "another exception", "blocked (killed after the timeout)",
-                                "died"};
-  return std::string(names[o.kind]) + (o.message.empty() ? "" : ": " + o.message);
-}
-
-/// Runs `f` in a forked child with a memory cap (so that a reader that never stops cannot take the
-/// machine's memory) and kills it after `seconds`: a reader that blocks fails the test instead of
-/// hanging it.
-Outcome isolated(const std::function<void()>& f, int seconds = 30) {
-  int fds[2];
-  if (::pipe(fds) != 0) return {Outcome::died, "pipe failed"};
-  const pid_t pid = ::fork();
-  if (pid < 0) return {Outcome::died, "fork failed"};
-  if (pid == 0) {
-    ::close(fds[0]);
-#if !defined(__SANITIZE_ADDRESS__)
-    const rlimit cap{std::size_t{2} << 30, std::size_t{2} << 30};  // 2 GiB of address space
-    ::setrlimit(RLIMIT_AS, &cap);
-#endif
-    std::string report;
-    try {
-      f();
-      report = "0";
-    } catch (const InputError& e) {
-      report = std::string("1") + e.what();
-    } catch (const std::exception& e) {
-      report = std::string("2") + e.what();
-    }
-    const ssize_t written = ::write(fds[1], report.data(), report.size());
-    ::_exit(written == static_cast<ssize_t>(report.size()) ? 0 : 1);
-  }
-  ::close(fds[1]);
-  std::string got;
-  bool finished = false;
-  pollfd p{fds[0], POLLIN, 0};
-  for (int waited_ms = 0; waited_ms < seconds * 1000;) {
-    if (::poll(&p, 1, 100) > 0) {
-      char buf[4096];
-      const ssize_t n = ::read(fds[0], buf, sizeof buf);
-      if (n <= 0) {
-        finished = true;
-        break;
-      }
-      got.append(buf, static_cast<std::size_t>(n));
-    } else {
-      waited_ms += 100;
-    }
-  }
-  ::close(fds[0]);
-  if (!finished) ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (!finished) return {Outcome::blocked, ""};
-  if (got.empty()) return {Outcome::died, WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : ""};
-  const char k = got[0];
-  return {k == '0' ? Outcome::returned : (k == '1' ? Outcome::input_error : Outcome::other_exception), got.substr(1)};
-}
-
-/// `f` must throw, at once, an InputError naming `path` with `fragment` in its message.
-void expect_quick_input_error(const std::function<void()>& f, const std::string& path, const std::string& fragment) {
-  const Outcome o = isolated(f);
-  ASSERT_EQ(o.kind, Outcome::input_error) << path << ": " << describe(o);
-  EXPECT_EQ(o.message.rfind(path + ": ", 0), 0u) << o.message;
-  EXPECT_TRUE(contains(o.message, fragment)) << o.message << "\nexpected: " << fragment;
-}
 
 /// The 1-based line and column of the first `token` in `text`.
 std::pair<int, int> position_of(const std::string& text, const std::string& token) {
