@@ -96,17 +96,18 @@ class YamlReader {
   /// Parses YAML text holding one document; a syntax error becomes an InputError at its position,
   /// and so does a second document (`---`), which would otherwise be ignored without a word.
   YAML::Node parse_document(const std::string& text) const {
-    std::vector<YAML::Node> docs;
+    // the second document is found in the text: yaml-cpp 0.7's LoadAll (and its document loop)
+    // never returns on some malformed inputs, such as a file holding only ","
+    const YAML::Mark second = second_document_start(text);
+    if (second.line >= 0)
+      fail_at(second,
+              "a second YAML document: a file holds one document (remove this '---' and what follows, or "
+              "merge it into the first)");
     try {
-      docs = YAML::LoadAll(text);
+      return YAML::Load(text);
     } catch (const YAML::Exception& e) {
       fail_at(e.mark, "YAML syntax error: " + e.msg);
     }
-    if (docs.size() > 1)
-      fail_at(second_document_start(text),
-              "a second YAML document: a file holds one document (remove this '---' and what follows, or "
-              "merge it into the first)");
-    return docs.empty() ? YAML::Node() : docs.front();
   }
 
  private:
@@ -253,12 +254,26 @@ class DocumentStarts : public YAML::EventHandler {
 }  // namespace detail
 
 inline YAML::Mark YamlReader::second_document_start(const std::string& text) {
+  // A line "---" (or "--- ...") after any content line, or content after a "..." end marker.
   std::istringstream in(text);
-  YAML::Parser parser(in);
-  detail::DocumentStarts starts;
-  while (starts.starts.size() < 2 && parser.HandleNextDocument(starts)) {
+  std::string line;
+  bool content = false, ended = false;
+  for (int number = 0; std::getline(in, line); ++number) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const bool marker = line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' ||
+                                                      line[3] == '\r');
+    const bool end = line.rfind("...", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\r');
+    if ((marker && content) || (ended && !end && line[0] != '%')) {
+      YAML::Mark m;
+      m.line = number;
+      m.column = 0;
+      return m;
+    }
+    if (end) ended = true;
+    else if (!marker && line[0] != '%') content = true;
   }
-  return starts.starts.size() >= 2 ? starts.starts[1] : YAML::Mark::null_mark();
+  return YAML::Mark::null_mark();
 }
 
 inline double YamlReader::angle(const YAML::Node& n, const std::string& what, const std::string& example) const {

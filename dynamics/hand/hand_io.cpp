@@ -80,9 +80,9 @@ std::unique_ptr<HandModel> load_hand(const std::string& path) {
     if (!kv.second.IsSequence()) r.fail(kv.second, fmt::format("finger '{}': expected a list of joint names", fname));
     for (const auto& jn : kv.second) {
       const int j = joint_named(r, model, jn, fmt::format("finger '{}'", fname));
-      if (joint_finger[j] >= 0)
+      if (joint_finger[j] >= 0)  // this finger is names.size(), not yet in names
         r.fail(jn, fmt::format("finger '{}': joint '{}' already belongs to finger '{}'", fname, model.joints[j].name,
-                               names[joint_finger[j]]));
+                               joint_finger[j] == static_cast<int>(names.size()) ? fname : names[joint_finger[j]]));
       joint_finger[j] = static_cast<int>(names.size());
     }
     names.push_back(fname);
