@@ -4,6 +4,7 @@ predyn_library(predyn_dynamics ALIAS dynamics SOURCES
   model.cpp
   model_reduction.cpp
   model_io.cpp
+  model_scaling.cpp
   input_file.cpp
   lagrangian.cpp
   points.cpp

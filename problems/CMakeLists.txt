@@ -5,6 +5,7 @@ add_subdirectory(common)
 add_subdirectory(walking)
 add_subdirectory(hand)
 add_subdirectory(cloth)
+add_subdirectory(sweeps)
 
 predyn_library(predyn_tasks ALIAS tasks SOURCES tasks.cpp)
 target_link_libraries(predyn_tasks PUBLIC predyn_problems predyn_task_hand)

@@ -22,6 +22,7 @@ endfunction()
 predyn_test(test_dynamics SOURCES dynamics/test_dynamics.cpp LIBS predyn::problems)
 predyn_test(test_gradients SOURCES dynamics/test_gradients.cpp LIBS predyn::problems)
 predyn_test(test_model_io SOURCES dynamics/test_model_io.cpp LIBS predyn::dynamics)
+predyn_test(test_model_scaling SOURCES dynamics/test_model_scaling.cpp LIBS predyn::problems)
 predyn_test(test_model_reduction SOURCES dynamics/test_model_reduction.cpp LIBS predyn::problems)
 predyn_test(test_contact_force_distribution SOURCES dynamics/test_contact_force_distribution.cpp LIBS predyn::dynamics)
 predyn_test(test_passive_torque SOURCES dynamics/test_passive_torque.cpp LIBS predyn::problems)
@@ -40,6 +41,7 @@ predyn_test(test_problem_files SOURCES problems/test_problem_files.cpp LIBS pred
 predyn_test(test_point_terms SOURCES problems/test_point_terms.cpp LIBS predyn::problems)
 predyn_test(test_torque_terms SOURCES problems/test_torque_terms.cpp LIBS predyn::problems)
 predyn_test(test_contact_terms SOURCES problems/test_contact_terms.cpp LIBS predyn::problems)
+predyn_test(test_body_verification SOURCES problems/test_body_verification.cpp LIBS predyn::problems)
 predyn_test(test_cost_terms SOURCES problems/test_cost_terms.cpp LIBS predyn::problems)
 predyn_test(test_motion_csv SOURCES problems/test_motion_csv.cpp LIBS predyn::problems)
 predyn_test(test_forked_job SOURCES problems/test_forked_job.cpp LIBS predyn::problems)
@@ -70,6 +72,24 @@ predyn_test(test_inverse_dynamics_command SOURCES cli/test_inverse_dynamics_comm
 predyn_test(test_hand_command SOURCES cli/test_hand_command.cpp LIBS predyn::cli)
 predyn_test(test_muscles_command SOURCES cli/test_muscles_command.cpp LIBS predyn::cli)
 predyn_test(test_cloth_command SOURCES cli/test_cloth_command.cpp LIBS predyn::cli)
+# sweeps run their cases as processes of the predyn executable
+predyn_test(test_sweep_command SOURCES cli/test_sweep_command.cpp LIBS predyn::cli)
+target_compile_definitions(test_sweep_command PRIVATE PREDYN_EXECUTABLE="$<TARGET_FILE:predyn>")
+add_dependencies(test_sweep_command predyn)
+# the real single-node Slurm cluster (skips with the reason where it cannot start: exit 77)
+add_test(NAME test_sweep_slurm COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweeps/slurm_test.sh $<TARGET_FILE:predyn> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_sweep_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+predyn_test(test_view_command SOURCES cli/test_view_command.cpp LIBS predyn::cli)
+# the viewer in headless Chromium (tests/viewer/browser_test.mjs): fresh small results, their pages,
+# console errors, object counts, frames that change, frame time, the video; skipped (77) without Chromium.
+# It checks the page and the browser, not predyn's memory: the release build runs it, the sanitizer
+# build (whose walk would take minutes) does not.
+if(NOT CMAKE_CXX_FLAGS MATCHES "sanitize=")
+  add_test(NAME test_viewer_browser
+           COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/viewer/browser_test.mjs $<TARGET_FILE:predyn> ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/viewer_test)
+  set_tests_properties(test_viewer_browser PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
 # every layer: evaluation never allocates
 predyn_test(test_no_allocation SOURCES test_no_allocation.cpp
             LIBS predyn::tasks predyn::task_walking predyn::muscles predyn::cloth)

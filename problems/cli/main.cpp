@@ -11,8 +11,11 @@
 #include "problems/cli/hand_command.hpp"
 #include "problems/cli/inverse_dynamics_command.hpp"
 #include "problems/cli/model_info.hpp"
+#include "problems/cli/model_scale_command.hpp"
 #include "problems/cli/muscles_command.hpp"
 #include "problems/cli/solve_command.hpp"
+#include "problems/cli/sweep_command.hpp"
+#include "problems/cli/view_command.hpp"
 #include "problems/cli/walk_command.hpp"
 #include "problems/common/data_paths.hpp"
 
@@ -77,6 +80,24 @@ struct MusclesArgs {
   predyn::MusclesCommandOptions options;
 };
 
+/// `predyn model scale`.
+struct ModelArgs {
+  CLI::App* scale = nullptr;
+  predyn::ModelScaleOptions options;
+};
+
+/// `predyn view DIR`.
+struct ViewArgs {
+  CLI::App* cmd = nullptr;
+  predyn::ViewCommandOptions options;
+};
+
+/// `predyn sweep`.
+struct SweepArgs {
+  CLI::App* cmd = nullptr;
+  predyn::SweepCommandOptions options;
+};
+
 /// Every subcommand's handle and the options CLI11 fills in; it must stay in place after
 /// registration, since CLI11 writes through pointers to these members.
 struct CommandLine {
@@ -88,6 +109,9 @@ struct CommandLine {
   HandArgs hand;
   ClothArgs cloth;
   MusclesArgs muscles;
+  ViewArgs view;
+  ModelArgs model;
+  SweepArgs sweep;
 };
 
 /// Registers `info`.
@@ -202,6 +226,62 @@ void add_muscles(CLI::App& app, MusclesArgs& a) {
   muscles_cmd->add_option("--via-points", muscles_opts.via_points_per_arc, "floating via points written per wrapped arc (default 8)");
 }
 
+/// Registers `model` and its subcommand `scale`: a body scaled to a person (docs/model-format.md).
+void add_model(CLI::App& app, ModelArgs& a) {
+  predyn::ModelScaleOptions& o = a.options;
+  auto* model_cmd = app.add_subcommand("model", "Body model tools");
+  model_cmd->require_subcommand(1);
+  auto* sc = model_cmd->add_subcommand(
+      "scale", "Scale a body model to a stature, body mass and sex (de Leva 1996; torque limits by mass x height)");
+  sc->add_option("model", o.model, "model file (YAML) built for the reference person")->required();
+  sc->add_option("--height", o.height, "stature, m")->required();
+  sc->add_option("--mass", o.mass, "body mass, kg")->required();
+  sc->add_option("--sex", o.sex, "female or male (default male)");
+  sc->add_option("--out", o.out, "the scaled model file to write")->required();
+  sc->add_option("--reference-height", o.reference_height, "stature the model was built for (default 1.741 m, de Leva's man)");
+  sc->add_option("--reference-sex", o.reference_sex, "sex the model was built for (default male)");
+  sc->add_option("--muscles", o.muscles, "muscle file of the model (e.g. dynamics/models/muscles_134.yaml) to scale along");
+  sc->add_option("--muscles-out", o.muscles_out, "where to write the scaled muscle file");
+  sc->add_option("--summary", o.summary, "also write a summary.json (total mass, factors)");
+  sc->add_flag("--quiet", o.quiet, "no report line");
+  a.scale = sc;
+}
+
+/// Registers `view`: a browser page that plays back a result folder (docs/viewer.md).
+void add_view(CLI::App& app, ViewArgs& a) {
+  predyn::ViewCommandOptions& o = a.options;
+  a.cmd = app.add_subcommand("view", "Write a self-contained HTML viewer of a result folder (walk, solve, hand grasp, cloth, muscles)");
+  a.cmd->add_option("result", o.result_dir, "result folder")->required();
+  a.cmd->add_option("--out", o.out_file, "the page to write (default RESULT/viewer.html)");
+  a.cmd->add_option("--video", o.video_file, "also render the playback to this MP4 (headless Chromium + ffmpeg)");
+  a.cmd->add_option("--fps", o.video_fps, "video frames per second (default 30)");
+  a.cmd->add_option("--model", o.model, "the body model, when not the one the folder names");
+  a.cmd->add_option("--muscles", o.muscles, "muscles: the action-line file (default dynamics/models/muscles_134.yaml)");
+  a.cmd->add_option("--motion", o.motion, "muscles: the motion CSV of the run, for the segments and wrap objects");
+  a.cmd->add_flag("--quiet", o.quiet, "no report line");
+}
+
+/// Registers `sweep`: many cases of a task, locally or on Slurm (docs/sweeps.md).
+void add_sweep(CLI::App& app, SweepArgs& a) {
+  predyn::SweepCommandOptions& o = a.options;
+  auto* sw = app.add_subcommand("sweep", "Run a task over many parameter values, each case its own process (docs/sweeps.md)");
+  a.cmd = sw;
+  sw->add_option("file", o.file, "sweep file (YAML, e.g. problems/sweeps/walk_population.yaml)");
+  sw->add_option("--out", o.run.out_dir, "sweep folder: sweep.json, cases/<id>/, cases.csv, plots/");
+  sw->add_option("--jobs", o.run.jobs, "cases run at once on this machine (default 1)")->check(CLI::Range(1, 256));
+  sw->add_flag("--slurm", o.run.slurm, "submit the cases as a Slurm job array and a collection job (sbatch)");
+  sw->add_option("--partition", o.run.partition, "Slurm partition");
+  sw->add_option("--time", o.run.time_limit, "Slurm time limit of each array task (e.g. 00:10:00)");
+  sw->add_option("--status", o.status, "report on the sweep in this folder");
+  sw->add_option("--collect", o.collect, "collect the sweep in this folder into cases.csv and plots");
+  sw->add_option("--run-case", o.run_case, "run one case of the sweep in this folder (a Slurm array task)");
+  sw->add_option("--index", o.index, "--run-case: the array task's index");
+  sw->add_option("--chunk", o.chunk, "cases per Slurm array task (default 1, more for sweeps beyond 1000 cases)")
+      ->check(CLI::Range(1, 1000000));
+  sw->add_flag("--no-plots", o.no_plots, "write cases.csv only");
+  sw->add_flag("--quiet", o.run.quiet, "no line per case");
+}
+
 /// Registers every subcommand, in the order `predyn --help` lists them.
 void add_subcommands(CLI::App& app, CommandLine& cl) {
   add_info(app, cl.info);
@@ -212,6 +292,9 @@ void add_subcommands(CLI::App& app, CommandLine& cl) {
   add_hand(app, cl.hand);
   add_cloth(app, cl.cloth);
   add_muscles(app, cl.muscles);
+  add_view(app, cl.view);
+  add_model(app, cl.model);
+  add_sweep(app, cl.sweep);
 }
 
 /// `check-gradients`: a problem file's whole NLP, or a model's quantities; --motion goes with --model only.
@@ -236,6 +319,9 @@ int run_subcommand(CommandLine& cl) {
   if (*hand.grasp) return predyn::run_hand_grasp(hand.grasp_file, hand.grasp_out, hand.grasp_quiet, std::cout, std::cerr);
   if (*cl.cloth.cmd) return predyn::run_cloth(cl.cloth.options, std::cout, std::cerr);
   if (*cl.muscles.cmd) return predyn::run_muscles(cl.muscles.options, std::cout, std::cerr);
+  if (*cl.view.cmd) return predyn::run_view(cl.view.options, std::cout, std::cerr);
+  if (*cl.model.scale) return predyn::run_model_scale(cl.model.options, std::cout, std::cerr);
+  if (*cl.sweep.cmd) return predyn::run_sweep_command(cl.sweep.options, std::cout, std::cerr);
   if (*cl.id.cmd) return predyn::run_inverse_dynamics(cl.id.model, cl.id.motion, cl.id.out, std::cerr);
   if (*cl.walk.cmd) {
     predyn::WalkCommandOptions& walk = cl.walk.options;

@@ -3,15 +3,18 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <random>
 #include <variant>
 
 #include "ocp/nlp_check.hpp"
 #include "problems/common/atomic_file.hpp"
+#include "problems/common/body_verification.hpp"
 #include "problems/common/motion_csv.hpp"
 #include "problems/common/output_checks.hpp"
 #include "problems/tasks.hpp"
@@ -168,6 +171,119 @@ nlohmann::ordered_json summary_document(const LoadedProblem& lp, const solvers::
   return j;
 }
 
+/// Whether the problem has a model and a phase that carries its state (a motion of the body).
+bool has_body_motion(const LoadedProblem& lp) {
+  return lp.model && std::any_of(lp.phases.begin(), lp.phases.end(), [](const PhaseInfo& ph) { return ph.body_state; });
+}
+
+/// The body's motion as an OpenSim motion file (.mot, Storage format: a header up to "endheader",
+/// then a tab-separated table; revolute joints in degrees): the solution.csv rows of every phase that
+/// carries the model's state, time strictly increasing (a junction's repeated row once).
+std::string solution_mot(const LoadedProblem& lp, const VecX& x, const std::string& file_name) {
+  const Model& m = *lp.model;
+  std::string table;
+  int rows = 0;
+  double t0 = 0.0, last = -std::numeric_limits<double>::infinity();
+  for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) {
+    const PhaseInfo& ph = lp.phases[p];
+    const double T = lp.problem->duration_value(ph.id, x);
+    if (ph.body_state)
+      for (const SolutionRow& row : solution_rows(lp, p)) {
+        const double t = t0 + row.tau * T;
+        if (!(t > last)) continue;
+        const VecX q = lp.problem->sample(ph.id, 0, row.tau, x).head(m.nq);
+        table += fmt::format("{:.10g}", t);
+        for (int j = 0; j < m.nq; ++j)
+          table += fmt::format("\t{:.12g}", m.joints[j].type == JointType::Revolute ? q[j] * 180.0 / std::numbers::pi : q[j]);
+        table += "\n";
+        last = t;
+        ++rows;
+      }
+    t0 += T;
+  }
+  std::string out = fmt::format("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=yes\nendheader\ntime", file_name, rows, m.nq + 1);
+  for (const Joint& j : m.joints) out += "\t" + j.name;
+  return out + "\n" + table;
+}
+
+/// summary.json's "body": the model's tree (each joint's parent, for stick figures) and every joint's
+/// peak net torque |τ − Σ Jᵀ F| over the solution.csv rows of the phases that carry its state, with
+/// its time and its fraction of the model's torque limit on that side (null without a limit).
+nlohmann::ordered_json body_summary(const LoadedProblem& lp, const VecX& x) {
+  using nlohmann::ordered_json;
+  const Model& m = *lp.model;
+  ordered_json tree = ordered_json::array();
+  for (const Joint& j : m.joints)
+    tree.push_back({{"joint", j.name},
+                    {"parent", j.parent < 0 ? ordered_json(nullptr) : ordered_json(m.joints[j.parent].name)},
+                    {"type", j.type == JointType::Revolute ? "revolute" : "prismatic"}});
+  VecX peak = VecX::Zero(m.nq), at = VecX::Zero(m.nq), sign = VecX::Ones(m.nq);
+  double t0 = 0.0;
+  for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) {
+    const PhaseInfo& ph = lp.phases[p];
+    const double T = lp.problem->duration_value(ph.id, x);
+    if (ph.body_state) {
+      const std::vector<std::string> cols = solution_columns(lp, p);
+      const std::string prefix = ph.contact ? "tau_net_" : "tau_";
+      const auto first = std::find(cols.begin(), cols.end(), prefix + m.joints[0].name) - cols.begin();
+      for (const SolutionRow& row : solution_rows(lp, p)) {
+        const VecX v = solution_values(lp, p, row.tau, x);
+        for (int j = 0; j < m.nq; ++j)
+          if (std::abs(v[first + j]) > peak[j]) {
+            peak[j] = std::abs(v[first + j]);
+            at[j] = t0 + row.tau * T;
+            sign[j] = v[first + j] < 0 ? -1.0 : 1.0;
+          }
+      }
+    }
+    t0 += T;
+  }
+  ordered_json peaks = ordered_json::array();
+  for (int j = 0; j < m.nq; ++j) {
+    const double limit = sign[j] < 0 ? -m.joints[j].tau_min : m.joints[j].tau_max;
+    peaks.push_back({{"joint", m.joints[j].name},
+                     {"peak", sign[j] * peak[j]},
+                     {"time_s", at[j]},
+                     {"fraction_of_limit", std::isfinite(limit) && limit > 0 ? ordered_json(peak[j] / limit) : ordered_json(nullptr)}});
+  }
+  return {{"tree", tree}, {"peak_net_torques", peaks}};
+}
+
+/// summary.json's "verification": per body phase, the between-node checks and the replay
+/// (body_verification.hpp), with the largest figures over all phases first.
+nlohmann::ordered_json verification_summary(const std::vector<BodyPhaseVerification>& checks) {
+  using nlohmann::ordered_json;
+  const auto text = [](const std::string& s) { return s.empty() ? ordered_json(nullptr) : ordered_json(s); };
+  ordered_json phases = ordered_json::array();
+  double unbalanced = 0, excess = 0, depth = 0, deviation = 0;
+  for (const BodyPhaseVerification& v : checks) {
+    unbalanced = std::max(unbalanced, v.unbalanced);
+    excess = std::max(excess, v.torque_excess);
+    depth = std::max(depth, v.penetration);
+    deviation = std::max(deviation, v.replay_deviation);
+    phases.push_back({{"phase", v.phase},
+                      {"node_intervals", v.intervals},
+                      {"points_per_interval", v.points_per_interval},
+                      {"passive_unbalanced_max", v.unbalanced},
+                      {"passive_unbalanced_worst", text(v.unbalanced_worst)},
+                      {"torque_bound_excess_max", v.torque_excess},
+                      {"torque_bound_excess_worst", text(v.torque_excess_worst)},
+                      {"floor_penetration_max_m", v.penetration},
+                      {"floor_penetration_worst", text(v.penetration_worst)},
+                      {"replay_deviation_max", std::isfinite(v.replay_deviation) ? ordered_json(v.replay_deviation) : ordered_json(nullptr)},
+                      {"replay_worst", text(v.replay_worst)},
+                      {"replay_status", v.replay_status}});
+  }
+  return {{"method",
+           "between nodes: the scheme's interpolant at 9 points inside every node interval; replay: CVODES over each "
+           "tenth of every node interval from the interpolant's state, open loop (docs/body-terms.md, \"Verification\")"},
+          {"passive_unbalanced_max", unbalanced},
+          {"torque_bound_excess_max", excess},
+          {"floor_penetration_max_m", depth},
+          {"replay_deviation_max", std::isfinite(deviation) ? ordered_json(deviation) : ordered_json(nullptr)},
+          {"phases", phases}};
+}
+
 }  // namespace
 
 int run_solve(const std::string& path, const std::string& solver_override, const std::string& hessian_override,
@@ -191,10 +307,12 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     const std::filesystem::path dir =
         out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(path).stem() : std::filesystem::path(out_dir);
     const std::string csv_path = (dir / "solution.csv").string(), json_path = (dir / "summary.json").string();
+    const std::string mot_path = (dir / "solution.mot").string();
+    const bool body = has_body_motion(lp);
     // Before the solve, creating nothing: the folder can take the results, and they replace no input
     // (the problem file, its model, an initial-guess solution.csv).
     check_output_folder(dir.string());
-    check_outputs_are_not_inputs({csv_path, json_path}, problem_file_inputs(lp));
+    check_outputs_are_not_inputs({csv_path, json_path, mot_path}, problem_file_inputs(lp));
 
     solvers::SolveResult r;
     try {
@@ -205,6 +323,14 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     const std::string csv = solution_csv(lp, r.x);
     nlohmann::ordered_json summary = summary_document(lp, o, r);
     std::optional<std::string> non_finite = solution_csv_non_finite(lp, csv_path, csv);
+    std::string mot;
+    if (body && r.x.size() == lp.problem->num_variables()) {
+      summary["verification"] = verification_summary(verify_body_solution(lp, r.x));
+      summary["body"] = body_summary(lp, r.x);
+      summary["outputs"]["solution_mot"] = "solution.mot";
+      mot = solution_mot(lp, r.x, "solution.mot");
+      if (!non_finite) non_finite = non_finite_in_table(mot_path, mot, '\t', 7);
+    }
     if (!non_finite) non_finite = non_finite_in_json(json_path, summary);
     if (non_finite) {
       summary["status"] = "failed";
@@ -213,6 +339,7 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     // Created only now that the solver has accepted its options: bad input leaves no folder behind.
     create_output_folder(dir.string());
     write_file_atomically(csv_path, csv);
+    if (!mot.empty()) write_file_atomically(mot_path, mot);
     write_file_atomically(json_path, summary.dump(2) + "\n");
     const bool ok = solvers::succeeded(r.status);
     if (!quiet || !ok || non_finite)

@@ -3,6 +3,7 @@
 predyn_library(predyn_problems ALIAS problems SOURCES
   atomic_file.cpp
   body_terms.cpp
+  body_verification.cpp
   data_paths.cpp
   dynamics_checks.cpp
   forked_job.cpp

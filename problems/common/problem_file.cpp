@@ -19,6 +19,8 @@
 #include "dynamics/input_file.hpp"
 #include "dynamics/lagrangian.hpp"
 #include "dynamics/model_io.hpp"
+#include "dynamics/points.hpp"
+#include "dynamics/whole_body.hpp"
 #include "problems/common/terms/contact_terms.hpp"
 
 namespace predyn {
@@ -628,8 +630,15 @@ std::vector<std::string> solution_columns(const LoadedProblem& lp, int p) {
   std::vector<std::string> cols;
   for (size_t c = 0; c < ph.channels.size(); ++c)
     for (const std::string& comp : ph.component_names[c]) cols.push_back(ph.channels[c] + "_" + comp);
-  if (ph.body_state && lp.model)
+  if (ph.body_state && lp.model) {
     for (const Joint& j : lp.model->joints) cols.push_back("tau_" + j.name);
+    // where the body is: its centre of mass, every joint frame's origin and every named point (world, m)
+    for (const char* axis : {"x", "y", "z"}) cols.push_back(std::string("com_") + axis);
+    for (const Joint& j : lp.model->joints)
+      for (const char* axis : {"x", "y", "z"}) cols.push_back("origin_" + j.name + "_" + axis);
+    for (const NamedPoint& pt : lp.model->points)
+      for (const char* axis : {"x", "y", "z"}) cols.push_back("point_" + pt.name + "_" + axis);
+  }
   if (ph.contact) {  // contact forces (N, world frame) and the net torques τ − Σ Jᵀ F (contact_terms.hpp)
     for (const PhaseContact::Point& c : ph.contact->points)
       for (const char* axis : {"x", "y", "z"}) cols.push_back("force_" + c.name + "_" + axis);
@@ -682,6 +691,15 @@ Eigen::VectorXd solution_values(const LoadedProblem& lp, int p, double tau, cons
     Data data(*lp.model);
     parts.push_back(inverse_dynamics(*lp.model, data, q, qd, qdd));
     total += n;
+    const Model& model = *lp.model;
+    VecX where(3 + 3 * n + 3 * static_cast<int>(model.points.size()));
+    where.head<3>() = center_of_mass(model, data, q);
+    for (int j = 0; j < n; ++j) where.segment<3>(3 + 3 * j) = data.A[j].topRightCorner<3, 1>();
+    for (size_t i = 0; i < model.points.size(); ++i)
+      where.segment<3>(3 + 3 * n + 3 * static_cast<int>(i)) =
+          point_position(data, model.points[i].joint, model.points[i].position);
+    parts.push_back(where);
+    total += static_cast<int>(where.size());
     if (ph.contact) {
       // the forces are node variables: a node's own between nodes, linear from node to node
       const int m = 3 * static_cast<int>(ph.contact->points.size()), K = P.num_nodes(ph.id);

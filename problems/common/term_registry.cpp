@@ -1,6 +1,7 @@
 #include "problems/common/term_registry.hpp"
 
 #include <fmt/format.h>
+#include <fnmatch.h>
 
 #include <algorithm>
 #include <cmath>
@@ -264,6 +265,18 @@ std::vector<int> TermContext::components(const PhaseInfo& ph, int ch, const YAML
         fail(e, fmt::format("component {} out of range: channel '{}' of phase '{}' has {} components", idx,
                             ph.channels.at(ch), ph.name, size));
       c = static_cast<int>(idx);
+    } else if (e.IsScalar() && e.Scalar().find_first_of("*?[") != std::string::npos) {
+      // a wildcard pattern (fnmatch: *, ?, [...]) stands for every matching name, in channel order
+      bool any = false;
+      for (int k = 0; k < size; ++k)
+        if (fnmatch(e.Scalar().c_str(), names[static_cast<size_t>(k)].c_str(), 0) == 0) {
+          if (std::find(out.begin(), out.end(), k) != out.end())
+            fail(e, fmt::format("component '{}' listed twice (pattern '{}')", names[static_cast<size_t>(k)], e.Scalar()));
+          out.push_back(k);
+          any = true;
+        }
+      if (!any) fail(e, fmt::format("pattern '{}' matches no component (the components: {})", e.Scalar(), join_names(names)));
+      continue;
     } else if (e.IsScalar()) {
       const auto it = std::find(names.begin(), names.end(), e.Scalar());
       if (it == names.end())

@@ -520,13 +520,15 @@ terms:
   const auto r = solve(lp);
   ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
   const auto cols = solution_columns(lp, 0);
-  ASSERT_EQ(cols.back(), "tau_elbow");
+  const auto shoulder = std::find(cols.begin(), cols.end(), "tau_shoulder") - cols.begin();
+  ASSERT_LT(shoulder + 1, static_cast<long>(cols.size()));
+  ASSERT_EQ(cols[shoulder + 1], "tau_elbow");
   // the objective is the peak of |τ_j| / L_j over the nodes (L = 100, 60 N m)
   double peak = 0;
   const int K = lp.problem->num_nodes(lp.phases[0].id);
   for (int k = 0; k < K; ++k) {
     const ocp::VecX v = solution_values(lp, 0, lp.problem->node_tau(lp.phases[0].id, k), r.x);
-    peak = std::max({peak, std::abs(v[v.size() - 2]) / 100.0, std::abs(v[v.size() - 1]) / 60.0});
+    peak = std::max({peak, std::abs(v[shoulder]) / 100.0, std::abs(v[shoulder + 1]) / 60.0});
   }
   EXPECT_NEAR(r.objective, peak, 1e-6);
   std::printf("[arm minmax] peak normalized torque %.6f, %d iterations\n", r.objective, r.iterations);

@@ -210,6 +210,47 @@ void add_at_points(const TermContext& c, const PhaseInfo& phase, const std::shar
     c.problem().add_constraint(c.name(), term, point_inputs(c, phase, p, q_only), lower, upper, phase.id.index, p.node);
 }
 
+// ============================== PointDisplacementTerm ==============================
+
+PointDisplacementTerm::PointDisplacementTerm(const Model& model, const NamedPoint& p, const NamedPoint& o)
+    : model_(model), p_(p), o_(o), data_(model), q_(VecX::Zero(model.nq)) {
+  check_joint(model, p.joint, fmt::format("point displacement '{}'", p.name));
+  check_joint(model, o.joint, fmt::format("point displacement '{}'", o.name));
+  moving_p_ = ancestors_or_self(model, p.joint);
+  moving_o_ = ancestors_or_self(model, o.joint);
+}
+
+void PointDisplacementTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
+  q_ = in;
+  forward_kinematics(model_, data_, q_);
+  const Mat4& Ap = data_.A[p_.joint];
+  const Mat4& Ao = data_.A[o_.joint];
+  out.noalias() = Ap.topLeftCorner<3, 3>() * p_.position + Ap.topRightCorner<3, 1>() -
+                  Ao.topLeftCorner<3, 3>() * o_.position - Ao.topRightCorner<3, 1>();
+}
+
+void PointDisplacementTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) {
+  q_ = in;
+  forward_kinematics(model_, data_, q_);
+  const Vec4 xp = data_.A[p_.joint] * Vec4(p_.position.x(), p_.position.y(), p_.position.z(), 1.0);
+  const Vec4 xo = data_.A[o_.joint] * Vec4(o_.position.x(), o_.position.y(), o_.position.z(), 1.0);
+  out = xp.head<3>() - xo.head<3>();
+  J.setZero();
+  for (int k : moving_p_) J.col(k).noalias() += data_.Z[k].topRows<3>() * xp;
+  for (int k : moving_o_) J.col(k).noalias() -= data_.Z[k].topRows<3>() * xo;
+}
+
+ocp::Pattern PointDisplacementTerm::pattern() const {
+  ocp::Pattern pat = ocp::Pattern::Constant(3, model_.nq, false);
+  for (int k : moving_p_) pat.col(k).setConstant(true);
+  for (int k : moving_o_) pat.col(k).setConstant(true);
+  return pat;
+}
+
+std::string PointDisplacementTerm::output_name(int r) const {
+  return fmt::format("{} - {} {}", p_.name, o_.name, "xyz"[r]);
+}
+
 // ============================== term types ==============================
 
 namespace {
@@ -226,13 +267,20 @@ Vec3 unit_vector(const TermContext& c, const YAML::Node& n, const std::string& w
 
 /// x_p(q) (components) = value, or within [lower, upper], at the points of `where` (Eq. 5 strike positions).
 void point_position_term(const TermContext& c) {
-  const YAML::Node p = c.parameters({"point", "components", "value", "lower", "upper", "between_nodes"});
+  const YAML::Node p = c.parameters({"point", "relative_to", "components", "value", "lower", "upper", "between_nodes"});
   const Model& model = c.require_model();
   const NamedPoint& pt = c.model_point(c.require(p, "point"));
   const std::vector<int> comps = xyz_components(c, p["components"]);
   const auto [lo, hi] = checked_bounds(c, p, static_cast<int>(comps.size()), kMaxLength, " m");
   const PhaseInfo& ph = c.phase();
-  auto term = select_xyz(std::make_shared<PointPositionTerm>(model, pt.joint, pt.position, pt.name), comps, pt.name);
+  std::shared_ptr<ocp::Term> term;
+  if (YamlReader::present(p["relative_to"])) {
+    const NamedPoint& o = c.model_point(p["relative_to"]);
+    if (o.name == pt.name) c.fail(p["relative_to"], fmt::format("relative_to: '{}' is the point itself", o.name));
+    term = select_xyz(std::make_shared<PointDisplacementTerm>(model, pt, o), comps, pt.name + " - " + o.name);
+  } else {
+    term = select_xyz(std::make_shared<PointPositionTerm>(model, pt.joint, pt.position, pt.name), comps, pt.name);
+  }
   add_at_points(c, ph, term, true, where_points(c, ph, p), lo, hi);
 }
 
@@ -299,7 +347,7 @@ void segment_axis_term(const TermContext& c) {
 
 void add_point_terms(TermRegistry& registry) {
   registry.add("point_position", point_position_term,
-               "world position of a named point = value or within bounds, at where (between nodes too)");
+               "world position of a named point (or its displacement from another: relative_to) = value or within bounds, at where");
   registry.add("point_velocity", point_velocity_term,
                "world velocity of a named point = value or within bounds, at where (between nodes too)");
   registry.add("plane_distance", plane_distance_term,
@@ -315,6 +363,9 @@ void add_point_term_samples(const Model& model, std::vector<ocp::TermSample>& sa
                                              : model.points.front();
   samples.push_back({"point_velocity", std::make_shared<PointVelocityTerm>(model, pt.joint, pt.position, pt.name),
                      [&model](std::mt19937& rng) { return random_state(model, "q,qd,qdd", rng); }});
+  const NamedPoint other = model.points.size() > 1 ? model.points.back() : NamedPoint{"sample origin", 0, Vec3(0.02, -0.1, 0.3), ""};
+  samples.push_back({"point_displacement", std::make_shared<PointDisplacementTerm>(model, pt, other),
+                     [&model](std::mt19937& rng) { return random_state(model, "q", rng); }});
   samples.push_back({"segment_axis", std::make_shared<SegmentAxisTerm>(model, n - 1, Vec3(0.3, -0.5, 0.8), "sample"),
                      [&model](std::mt19937& rng) { return random_state(model, "q", rng); }});
 }

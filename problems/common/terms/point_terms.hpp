@@ -87,6 +87,32 @@ class SegmentAxisTerm final : public ocp::Term {
   VecX q_;
 };
 
+/// World displacement of point p from point o, x_p(q) − x_o(q) (x = A_j r̄): inputs q (nq), outputs 3.
+/// Two hands holding one rigid box keep it constant. With k the ancestors-or-self of either joint,
+///
+///   ∂(x_p − x_o)/∂q_k = Z_k x_p [k ancestor of j_p] − Z_k x_o [k ancestor of j_o]
+///
+/// so the joints both points hang from (the root translations among them) cancel.
+class PointDisplacementTerm final : public ocp::Term {
+ public:
+  PointDisplacementTerm(const Model& model, const NamedPoint& p, const NamedPoint& o);
+  std::string type() const override { return "point_displacement"; }
+  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<PointDisplacementTerm>(*this); }
+  int num_inputs() const override { return model_.nq; }
+  int num_outputs() const override { return 3; }
+  void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
+  void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
+  ocp::Pattern pattern() const override;
+  std::string output_name(int r) const override;
+
+ private:
+  const Model& model_;
+  NamedPoint p_, o_;
+  std::vector<int> moving_p_, moving_o_;  ///< ancestors-or-self of each point's joint
+  Data data_;
+  VecX q_;
+};
+
 // ------------------------------ shared by the point and whole-body factories ------------------------------
 
 /// Components of a 3-vector listed in `n` (x, y, z or 0..2, no repeats), in that order; all three

@@ -86,6 +86,7 @@ void joint_torque_bounds_term(const TermContext& c) {
                fmt::format("joint '{}': lower bound {} above upper bound {}", model.joints[joints[r]].name, lo[r], hi[r]));
   }
   add_torque_rows(c, p, joints, lo, hi);
+  c.attach(std::make_shared<const TorqueConstraintSet>(TorqueConstraintSet{c.phase().id.index, joints, lo, hi}));
 }
 
 /// On a B-spline phase the equations τ_j = 0 at every point constrain the same few control points:
@@ -120,6 +121,7 @@ void passive_joints_term(const TermContext& c) {
   const VecX zero = VecX::Zero(static_cast<int>(joints.size()));
   check_degrees_of_freedom(c, p, static_cast<int>(joints.size()));
   add_torque_rows(c, p, joints, zero, zero);
+  c.attach(std::make_shared<const TorqueConstraintSet>(TorqueConstraintSet{c.phase().id.index, joints, {}, {}}));
 }
 
 }  // namespace

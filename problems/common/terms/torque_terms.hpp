@@ -15,6 +15,17 @@
 
 namespace predyn {
 
+/// What the torque terms attach to the loaded problem (TermContext::attach), for the checks of a
+/// solution between its nodes and its forward-dynamics replay (body_verification.hpp): the phase
+/// (index in the file), the joints and, for joint_torque_bounds, their bounds (empty for
+/// passive_joints, whose joints carry zero net generalized force).
+struct TorqueConstraintSet {
+  int phase = -1;
+  std::vector<int> joints;
+  Eigen::VectorXd lower, upper;
+  bool passive() const { return lower.size() == 0; }
+};
+
 /// Registers joint_torque_bounds and passive_joints.
 void add_torque_terms(TermRegistry& registry);
 /// None: both reuse JointTorqueTerm, whose sample term_samples() already holds.

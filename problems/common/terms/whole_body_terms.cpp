@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dynamics/lagrangian.hpp"
+#include "ocp/terms.hpp"
 #include "problems/common/body_terms.hpp"
 #include "problems/common/dynamics_checks.hpp"
 #include "problems/common/terms/point_terms.hpp"
@@ -185,16 +186,20 @@ std::vector<bool> DifferenceOfTerm::linear_inputs() const {
 
 namespace {
 
+/// `quantity`: position (default) or velocity.
+CenterOfMassTerm::Quantity com_quantity(const TermContext& c, const YAML::Node& n) {
+  if (!YamlReader::present(n)) return CenterOfMassTerm::Quantity::Position;
+  const std::string s = c.reader().str(n, fmt::format("term '{}' ({}): quantity", c.name(), c.type()));
+  if (s == "velocity") return CenterOfMassTerm::Quantity::Velocity;
+  if (s != "position") c.fail(n, fmt::format("quantity: expected position or velocity, got '{}'", s));
+  return CenterOfMassTerm::Quantity::Position;
+}
+
 /// c(q) or ċ(q, q̇) (components) = value, or within [lower, upper], at the points of `where`.
 void center_of_mass_term(const TermContext& c) {
   const YAML::Node p = c.parameters({"quantity", "components", "value", "lower", "upper", "between_nodes"});
   const Model& model = c.require_model();
-  auto quantity = CenterOfMassTerm::Quantity::Position;
-  if (YamlReader::present(p["quantity"])) {
-    const std::string s = c.reader().str(p["quantity"], fmt::format("term '{}' ({}): quantity", c.name(), c.type()));
-    if (s == "velocity") quantity = CenterOfMassTerm::Quantity::Velocity;
-    else if (s != "position") c.fail(p["quantity"], fmt::format("quantity: expected position or velocity, got '{}'", s));
-  }
+  const auto quantity = com_quantity(c, p["quantity"]);
   const bool position = quantity == CenterOfMassTerm::Quantity::Position;
   const std::vector<int> comps = xyz_components(c, p["components"]);
   const auto [lo, hi] = checked_bounds(c, p, static_cast<int>(comps.size()), position ? kMaxLength : kMaxSpeed,
@@ -202,6 +207,28 @@ void center_of_mass_term(const TermContext& c) {
   const PhaseInfo& ph = c.phase();
   auto term = select_xyz(std::make_shared<CenterOfMassTerm>(model, quantity), comps, position ? "com" : "com velocity");
   add_at_points(c, ph, term, false, where_points(c, ph, p), lo, hi);
+}
+
+/// weight · s Σ_i w_i c_i at one point of the phase (a Mayer cost on the centre of mass position,
+/// or with `quantity: velocity` on ċ; s = −1 with `maximize: true`): e.g. a jump's apex height,
+/// the flight phase's last c_z where ċ_z = 0.
+void center_of_mass_cost_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"quantity", "components", "weights", "maximize"});
+  const Model& model = c.require_model();
+  const auto quantity = com_quantity(c, p["quantity"]);
+  const std::vector<int> comps = xyz_components(c, p["components"]);
+  const int m = static_cast<int>(comps.size());
+  const VecX w = YamlReader::present(p["weights"]) ? cost_weights(c, p["weights"], m) : VecX::Ones(m);
+  double sign = 1.0;
+  if (YamlReader::present(p["maximize"]) &&
+      c.reader().boolean(p["maximize"], fmt::format("term '{}' ({}): maximize", c.name(), c.type())))
+    sign = -1.0;
+  ocp::MatX A = ocp::MatX::Zero(1, 3);
+  for (int i = 0; i < m; ++i) A(0, comps[static_cast<size_t>(i)]) += sign * w[i];
+  const PhaseInfo& ph = c.phase();
+  const PhasePoint at = c.point(ph, c.where(Where{Where::Kind::End}));
+  auto term = std::make_shared<ocp::AffineOfTerm>(std::make_shared<CenterOfMassTerm>(model, quantity), A, VecX::Zero(1));
+  c.problem().add_cost(c.name(), term, c.body_inputs(ph, at), c.weight(), -1, ph.id.index, at.node);
 }
 
 /// h_G(p) − h_G(p_0) = 0 at every point p of the window after its first point p_0.
@@ -252,6 +279,8 @@ void angular_momentum_term(const TermContext& c) {
 void add_whole_body_terms(TermRegistry& registry) {
   registry.add("center_of_mass", center_of_mass_term,
                "whole-body centre of mass position or velocity = value or within bounds, at where");
+  registry.add("center_of_mass_cost", center_of_mass_cost_term,
+               "weight * sum_i w_i c_i of the centre of mass position or velocity at one point (Mayer); maximize: true");
   registry.add("angular_momentum", angular_momentum_term,
                "centroidal angular momentum h_G = value or within bounds at where, or conserved over a window");
 }

@@ -1,0 +1,152 @@
+// `predyn view`: the page of a result folder, and on bad input (an incomplete folder, a folder of
+// another model, a row that is not finite) exit 2 with the file and row, and no page.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "problems/cli/view_command.hpp"
+#include "support/temp_files.hpp"
+
+using namespace predyn;
+using namespace predyn::test_files;
+
+namespace {
+
+const std::string kArm = std::string(PREDYN_MODELS_DIR) + "/planar_arm_2link.yaml";
+
+/// A problem-file result of the two-link arm: summary.json naming the model and solution.csv.
+void write_arm_result(const TempDir& dir, const std::string& rows) {
+  write_text(dir / "summary.json",
+             R"({"status": "solved", "problem_file": "arm.yaml", "model_file": ")" + kArm + R"("})");
+  write_text(dir / "solution.csv", "time,phase,q_shoulder,q_elbow,tau_shoulder,tau_elbow\n" + rows);
+}
+
+const std::string kGoodRows = "0,0,0,0,1,2\n0.5,0,0.5,0.2,1.5,2.5\n1,0,1,0.4,2,3\n";
+
+struct ViewRun {
+  int code;
+  std::string out, err;
+};
+
+ViewRun view(const TempDir& dir, const std::string& out_file, const std::string& model = "") {
+  ViewCommandOptions o;
+  o.result_dir = dir.path().string();
+  o.out_file = out_file;
+  o.model = model;
+  o.quiet = true;
+  std::ostringstream out, err;
+  const int code = run_view(o, out, err);
+  return {code, out.str(), err.str()};
+}
+
+}  // namespace
+
+TEST(ViewCommand, WritesOneSelfContainedPage) {
+  TempDir dir;
+  write_arm_result(dir, kGoodRows);
+  const std::string page_path = dir / "viewer.html";
+  const ViewRun r = view(dir, page_path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string page = read_text(page_path);
+  // the data, the viewer and three.js are in the page: nothing is loaded from elsewhere
+  EXPECT_TRUE(contains(page, R"(id="predyn-scene")"));
+  EXPECT_TRUE(contains(page, "data:text/javascript;base64,"));
+  EXPECT_TRUE(contains(page, "window.predynViewer"));
+  EXPECT_TRUE(contains(page, "The MIT License"));  // three.js's licence
+  EXPECT_FALSE(contains(page, "<script src="));
+  for (const char* key : {"@TITLE@", "@THREE_LICENSE@", "@IMPORT_MAP@", "@SCENE_JSON@", "@VIEWER_JS@"})
+    EXPECT_FALSE(contains(page, key)) << key;
+  // the two segments of the arm, three frames
+  EXPECT_TRUE(contains(page, R"("times":[0.0,0.5,1.0])")) << page.substr(page.find("predyn-scene"), 300);
+  EXPECT_TRUE(contains(page, R"("name":"shoulder")"));
+  EXPECT_TRUE(contains(page, R"("title":"joint torques")"));
+}
+
+TEST(ViewCommand, IncompleteFolderNamesTheMissingFile) {
+  TempDir dir;
+  write_arm_result(dir, kGoodRows);
+  std::filesystem::remove(dir / "solution.csv");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "solution.csv")) << r.err;
+  EXPECT_TRUE(contains(r.err, "incomplete")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "viewer.html"));
+}
+
+TEST(ViewCommand, NotAResultFolder) {
+  TempDir dir;
+  write_text(dir / "notes.txt", "hello\n");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "not a predyn result folder")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "viewer.html"));
+}
+
+TEST(ViewCommand, FolderOfAnotherModel) {
+  TempDir dir;
+  write_arm_result(dir, kGoodRows);
+  // the arm's columns against the 18-DOF body: the body's first joint has no column
+  const ViewRun r = view(dir, dir / "viewer.html", std::string(PREDYN_MODELS_DIR) + "/lower_body_18dof.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "solution.csv:1:")) << r.err;
+  EXPECT_TRUE(contains(r.err, "another model")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "viewer.html"));
+  // a q column the model does not have
+  write_text(dir / "solution.csv", "time,q_shoulder,q_elbow,q_knee\n0,0,0,0\n1,1,1,1\n");
+  const ViewRun r2 = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_TRUE(contains(r2.err, "solution.csv:1:4: column 'q_knee' names no joint of the model 'planar_arm_2link'"))
+      << r2.err;
+}
+
+TEST(ViewCommand, NonFiniteRowNamesFileRowAndColumn) {
+  TempDir dir;
+  write_arm_result(dir, "0,0,0,0,1,2\n0.5,0,nan,0.2,1.5,2.5\n");
+  // a page from before stays as it was
+  write_text(dir / "viewer.html", "previous page\n");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "solution.csv:3:3: column 'q_shoulder' is 'nan', not a finite number")) << r.err;
+  EXPECT_EQ(read_text(dir / "viewer.html"), "previous page\n");
+  EXPECT_EQ(dir.entries(),
+            (std::vector<std::string>{"solution.csv", "summary.json", "viewer.html"}));  // no temporary left
+}
+
+TEST(ViewCommand, IncompleteRowAndTimeGoingBack) {
+  TempDir dir;
+  write_arm_result(dir, "0,0,0,0,1,2\n0.5,0,0.1\n");
+  ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "solution.csv:3: 3 fields where the header has 6")) << r.err;
+  write_arm_result(dir, "0,0,0,0,1,2\n0.5,0,0.1,0,1,2\n0.4,0,0.1,0,1,2\n");
+  r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "solution.csv:4:1: time 0.4 is before")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "viewer.html"));
+}
+
+TEST(ViewCommand, IncompleteClothFolder) {
+  TempDir dir;
+  write_text(dir / "garment.pvd",
+             R"(<VTKFile><Collection><DataSet timestep="0" file="frames/garment_0000.vtu"/></Collection></VTKFile>)");
+  write_text(dir / "bodies.pvd",
+             R"(<VTKFile><Collection><DataSet timestep="0" file="frames/bodies_0000.vtu"/></Collection></VTKFile>)");
+  write_text(dir / "steps.csv", "step,phase,time,angle_deg,resisting_torque_Nm\n1,settle,0,0,0\n");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "garment_0000.vtu")) << r.err;
+  EXPECT_TRUE(contains(r.err, "incomplete")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "viewer.html"));
+}
+
+TEST(ViewCommand, MusclesFolderFromDifferentRuns) {
+  TempDir dir;
+  write_text(dir / "lengths.csv", "time,L_a,L_b\n0,0.1,0.2\n1,0.11,0.19\n");
+  write_text(dir / "paths.csv", "frame,time,line,point,x,y,z\n0,0,a,0,0,0,0\n0,0,a,1,0,0,1\n0,0,c,0,0,0,0\n");
+  write_text(dir / "skeleton.csv", "frame,time,joint,parent,x,y,z\n0,0,j,world,0,0,0\n1,1,j,world,0,0,0\n");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "paths.csv:4:3: line 'c' has no L_ column in lengths.csv")) << r.err;
+}
