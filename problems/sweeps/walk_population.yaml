@@ -7,6 +7,9 @@
 #
 # Percentiles: British adults aged 19-65, Pheasant S., Haslegrave C.M. (2006) Bodyspace:
 # Anthropometry, Ergonomics and the Design of Work, 3rd ed., CRC Press (stature and body weight).
+# The statures agree with the British 19-65 table of the City University of Hong Kong's online
+# anthropometry course (personal.cityu.edu.hk/meachan/online anthropometry, ch. 2, "Stature"),
+# which reproduces Bodyspace; the body weights have not been checked against the book.
 # Stature and weight are taken at the same percentile (the "boundary manikin" convention of
 # ergonomics); a real 5th-percentile-stature woman is rarely also 5th percentile in weight.
 #
