@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -104,7 +105,10 @@ std::vector<std::string_view> split(std::string_view line) {
   return f;
 }
 
-Table read_table(const std::string& path, const std::string& what, const std::set<std::string>& text = {}) {
+/// `nan_cells`: a cell "nan" reads as NaN (solution.csv of a problem file writes it in the columns a
+/// phase does not have); every other cell must be a finite number.
+Table read_table(const std::string& path, const std::string& what, const std::set<std::string>& text = {},
+                 bool nan_cells = false) {
   const std::string content = read_text(path, what);
   Table t;
   t.path = path;
@@ -141,6 +145,10 @@ Table read_table(const std::string& path, const std::string& what, const std::se
         continue;
       }
       double v = 0.0;
+      if (nan_cells && f[c] == "nan") {
+        t.columns[c].push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       const auto [end, ec] = std::from_chars(f[c].data(), f[c].data() + f[c].size(), v);
       if (ec != std::errc() || end != f[c].data() + f[c].size() || !std::isfinite(v))
         throw InputError(path, line_no, static_cast<int>(c) + 1,
@@ -470,6 +478,29 @@ json gait_table(const json& gait) {
 
 // ---------------------------------------------------------------- walk and solve
 
+/// A problem file's solution.csv leaves "nan" in the columns a phase does not have: where a phase
+/// has no contact, its forces are zero and its net torques τ − Σ Jᵀ F are the torques τ. Any other
+/// cell that is not finite is an error naming its row and column.
+void fill_phase_gaps(Table& t) {
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    const std::string& h = t.header[c];
+    std::vector<double>& v = t.columns[c];
+    if (v.empty()) continue;  // a text column
+    const int tau = h.rfind("tau_net_", 0) == 0 ? t.find("tau_" + h.substr(8)) : -1;
+    for (std::size_t r = 0; r < t.rows; ++r) {
+      if (std::isfinite(v[r])) continue;
+      if (h.rfind("force_", 0) == 0) v[r] = 0.0;
+      else if (tau >= 0 && std::isfinite(t.columns[static_cast<std::size_t>(tau)][r]))
+        v[r] = t.columns[static_cast<std::size_t>(tau)][r];
+      else
+        throw InputError(t.path, static_cast<int>(r) + 2, static_cast<int>(c) + 1,
+                         fmt::format("column '{}' is 'nan', not a finite number (and no quantity of a phase "
+                                     "without contact)",
+                                     h));
+    }
+  }
+}
+
 json body_scene(const ViewCommandOptions& o, const fs::path& dir, const std::string& kind) {
   const std::string summary_path = required_file(dir, "summary.json", kind);
   const std::string csv_path = required_file(dir, "solution.csv", kind);
@@ -489,7 +520,8 @@ json body_scene(const ViewCommandOptions& o, const fs::path& dir, const std::str
     }
   }
   const Model model = load_model(model_path);
-  const Table t = read_table(csv_path, "solution");
+  Table t = read_table(csv_path, "solution", {}, kind != "walk");
+  if (kind != "walk") fill_phase_gaps(t);
   const std::vector<double> times = frame_times(t);
   const std::string prefix = joint_prefix(t);
   const MatX q = joint_columns(t, model, prefix);

@@ -101,6 +101,27 @@ TEST(ViewCommand, FolderOfAnotherModel) {
       << r2.err;
 }
 
+TEST(ViewCommand, APhaseWithoutContactShowsNoForceAndItsTorquesAsNet) {
+  // a phase with contact, then one without (a jump's flight): solution.csv leaves "nan" in the
+  // columns the second phase does not have
+  TempDir dir;
+  write_text(dir / "summary.json",
+             R"({"status": "solved", "problem_file": "arm.yaml", "model_file": ")" + kArm + R"("})");
+  write_text(dir / "solution.csv",
+             "time,phase,q_shoulder,q_elbow,tau_shoulder,tau_elbow,tau_net_shoulder,tau_net_elbow\n"
+             "0,0,0,0,1,2,0.5,1.5\n0.5,0,0.5,0.2,1.5,2.5,1,2\n0.5,1,0.5,0.2,1.5,2.5,nan,nan\n1,1,1,0.4,2,3,nan,nan\n");
+  const ViewRun r = view(dir, dir / "viewer.html");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "viewer.html"));
+  // where the torque itself is missing too, nothing can stand in for the net torque
+  write_text(dir / "solution.csv",
+             "time,phase,q_shoulder,q_elbow,tau_shoulder,tau_elbow,tau_net_shoulder,tau_net_elbow\n"
+             "0,0,0,0,1,2,0.5,1.5\n1,1,1,0.4,nan,3,nan,nan\n");
+  const ViewRun r2 = view(dir, dir / "viewer2.html");
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_TRUE(contains(r2.err, "solution.csv:3:5: column 'tau_shoulder' is 'nan'")) << r2.err;
+}
+
 TEST(ViewCommand, NonFiniteRowNamesFileRowAndColumn) {
   TempDir dir;
   write_arm_result(dir, "0,0,0,0,1,2\n0.5,0,nan,0.2,1.5,2.5\n");
