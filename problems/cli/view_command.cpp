@@ -342,7 +342,10 @@ json joint_plots(const Table& t, const Model& m, const std::vector<double>& time
       angle_names.push_back(j.name);
       angle_values.push_back(round_all(v));
     }
-    if (const int c = t.find("tau_" + j.name); c >= 0) {
+    // where forces act, what the actuators supply is the net torque τ − Σ Jᵀ F (a problem file's
+    // tau_net_ columns); the walk's tau_ columns are its actuators' already
+    const int net = t.find("tau_net_" + j.name);
+    if (const int c = net >= 0 ? net : t.find("tau_" + j.name); c >= 0) {
       torque_names.push_back(j.name);
       torque_values.push_back(round_all(t.columns[static_cast<std::size_t>(c)]));
     }
@@ -354,7 +357,7 @@ json joint_plots(const Table& t, const Model& m, const std::vector<double>& time
                      {"names", angle_names},
                      {"values", angle_values}});
   if (!torque_names.empty())
-    plots.push_back({{"title", "joint torques"},
+    plots.push_back({{"title", t.find("tau_net_" + m.joints.back().name) >= 0 ? "net joint torques" : "joint torques"},
                      {"unit", "N m"},
                      {"times", round_all(times)},
                      {"names", torque_names},
