@@ -40,7 +40,19 @@ nlohmann::ordered_json summary_document(const LoadedProblem& lp, const solvers::
 
 }  // namespace
 
-std::string solution_csv(const LoadedProblem& lp, const Eigen::VectorXd& x) {
+namespace {
+
+/// solution.csv's header and rows (NaN in the columns a row's phase does not have).
+struct SolutionTable {
+  std::vector<std::string> header;
+  Eigen::MatrixXd rows;
+  int column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  }
+};
+
+SolutionTable solution_table(const LoadedProblem& lp, const Eigen::VectorXd& x) {
   std::vector<std::string> header{"time", "phase", "node"};
   std::map<std::string, int> index;
   std::vector<std::vector<int>> phase_cols;
@@ -79,7 +91,14 @@ std::string solution_csv(const LoadedProblem& lp, const Eigen::VectorXd& x) {
     }
     t0 += T;
   }
-  return format_csv(header, rows);
+  return {std::move(header), std::move(rows)};
+}
+
+}  // namespace
+
+std::string solution_csv(const LoadedProblem& lp, const Eigen::VectorXd& x) {
+  const SolutionTable t = solution_table(lp, x);
+  return format_csv(t.header, t.rows);
 }
 
 std::optional<std::string> solution_csv_non_finite(const LoadedProblem& lp, const std::string& file,
@@ -180,36 +199,30 @@ bool has_body_motion(const LoadedProblem& lp) {
 /// then a tab-separated table; revolute joints in degrees): the solution.csv rows of every phase that
 /// carries the model's state, time strictly increasing (a junction's repeated row once).
 std::string solution_mot(const LoadedProblem& lp, const VecX& x, const std::string& file_name) {
-  const Model& m = *lp.model;
-  std::string table;
-  int rows = 0;
-  double t0 = 0.0, last = -std::numeric_limits<double>::infinity();
+  std::vector<double> times;
+  std::vector<VecX> postures;
+  double t0 = 0.0;
   for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) {
     const PhaseInfo& ph = lp.phases[p];
     const double T = lp.problem->duration_value(ph.id, x);
     if (ph.body_state)
       for (const SolutionRow& row : solution_rows(lp, p)) {
-        const double t = t0 + row.tau * T;
-        if (!(t > last)) continue;
-        const VecX q = lp.problem->sample(ph.id, 0, row.tau, x).head(m.nq);
-        table += fmt::format("{:.10g}", t);
-        for (int j = 0; j < m.nq; ++j)
-          table += fmt::format("\t{:.12g}", m.joints[j].type == JointType::Revolute ? q[j] * 180.0 / std::numbers::pi : q[j]);
-        table += "\n";
-        last = t;
-        ++rows;
+        VecX q, qd, qdd;
+        body_state_at(lp, p, row.tau, x, q, qd, qdd);
+        times.push_back(t0 + row.tau * T);
+        postures.push_back(q);
       }
     t0 += T;
   }
-  std::string out = fmt::format("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=yes\nendheader\ntime", file_name, rows, m.nq + 1);
-  for (const Joint& j : m.joints) out += "\t" + j.name;
-  return out + "\n" + table;
+  Eigen::MatrixXd Q(static_cast<Eigen::Index>(postures.size()), lp.model->nq);
+  for (std::size_t i = 0; i < postures.size(); ++i) Q.row(static_cast<Eigen::Index>(i)) = postures[i].transpose();
+  return opensim_mot(*lp.model, file_name, times, Q);
 }
 
 /// summary.json's "body": the model's tree (each joint's parent, for stick figures) and every joint's
 /// peak net torque |τ − Σ Jᵀ F| over the solution.csv rows of the phases that carry its state, with
 /// its time and its fraction of the model's torque limit on that side (null without a limit).
-nlohmann::ordered_json body_summary(const LoadedProblem& lp, const VecX& x) {
+nlohmann::ordered_json body_summary(const LoadedProblem& lp, const SolutionTable& t) {
   using nlohmann::ordered_json;
   const Model& m = *lp.model;
   ordered_json tree = ordered_json::array();
@@ -217,26 +230,19 @@ nlohmann::ordered_json body_summary(const LoadedProblem& lp, const VecX& x) {
     tree.push_back({{"joint", j.name},
                     {"parent", j.parent < 0 ? ordered_json(nullptr) : ordered_json(m.joints[j.parent].name)},
                     {"type", j.type == JointType::Revolute ? "revolute" : "prismatic"}});
+  // per row the net torque where the row's phase has contact (tau_net_), else τ (tau_)
   VecX peak = VecX::Zero(m.nq), at = VecX::Zero(m.nq), sign = VecX::Ones(m.nq);
-  double t0 = 0.0;
-  for (int p = 0; p < static_cast<int>(lp.phases.size()); ++p) {
-    const PhaseInfo& ph = lp.phases[p];
-    const double T = lp.problem->duration_value(ph.id, x);
-    if (ph.body_state) {
-      const std::vector<std::string> cols = solution_columns(lp, p);
-      const std::string prefix = ph.contact ? "tau_net_" : "tau_";
-      const auto first = std::find(cols.begin(), cols.end(), prefix + m.joints[0].name) - cols.begin();
-      for (const SolutionRow& row : solution_rows(lp, p)) {
-        const VecX v = solution_values(lp, p, row.tau, x);
-        for (int j = 0; j < m.nq; ++j)
-          if (std::abs(v[first + j]) > peak[j]) {
-            peak[j] = std::abs(v[first + j]);
-            at[j] = t0 + row.tau * T;
-            sign[j] = v[first + j] < 0 ? -1.0 : 1.0;
-          }
+  for (int j = 0; j < m.nq; ++j) {
+    const int net = t.column("tau_net_" + m.joints[j].name), tau = t.column("tau_" + m.joints[j].name);
+    for (Eigen::Index r = 0; r < t.rows.rows(); ++r) {
+      const double v = net >= 0 && std::isfinite(t.rows(r, net)) ? t.rows(r, net) : tau >= 0 ? t.rows(r, tau)
+                                                                                             : std::numeric_limits<double>::quiet_NaN();
+      if (std::isfinite(v) && std::abs(v) > peak[j]) {
+        peak[j] = std::abs(v);
+        at[j] = t.rows(r, 0);
+        sign[j] = v < 0 ? -1.0 : 1.0;
       }
     }
-    t0 += T;
   }
   ordered_json peaks = ordered_json::array();
   for (int j = 0; j < m.nq; ++j) {
@@ -320,13 +326,14 @@ int run_solve(const std::string& path, const std::string& solver_override, const
     } catch (const std::invalid_argument& e) {  // options the solver rejects: point at the solver section
       throw InputError(lp.path, lp.solver_line, lp.solver_column, fmt::format("solver settings: {}", e.what()));
     }
-    const std::string csv = solution_csv(lp, r.x);
+    const SolutionTable table = solution_table(lp, r.x);
+    const std::string csv = format_csv(table.header, table.rows);
     nlohmann::ordered_json summary = summary_document(lp, o, r);
     std::optional<std::string> non_finite = solution_csv_non_finite(lp, csv_path, csv);
     std::string mot;
     if (body && r.x.size() == lp.problem->num_variables()) {
       summary["verification"] = verification_summary(verify_body_solution(lp, r.x));
-      summary["body"] = body_summary(lp, r.x);
+      summary["body"] = body_summary(lp, table);
       summary["outputs"]["solution_mot"] = "solution.mot";
       mot = solution_mot(lp, r.x, "solution.mot");
       if (!non_finite) non_finite = non_finite_in_table(mot_path, mot, '\t', 7);

@@ -94,14 +94,8 @@ std::string_view trim(std::string_view s) {
 }
 
 std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> f;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    f.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
+  std::vector<std::string_view> f = split_fields(line, ',');
+  for (std::string_view& field : f) field = trim(field);
   return f;
 }
 

@@ -25,7 +25,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 class PhaseChecker {
  public:
   PhaseChecker(const LoadedProblem& lp, int p, const VecX& x)
-      : lp_(lp), model_(*lp.model), ph_(lp.phases.at(p)), x_(x), n_(model_.nq), data_(model_), replay_data_(model_) {
+      : lp_(lp), model_(*lp.model), ph_(lp.phases.at(p)), p_(p), x_(x), n_(model_.nq), data_(model_), replay_data_(model_) {
     for (const auto& set : artifacts_of<TorqueConstraintSet>(lp))
       if (set->phase == p) (set->passive() ? passive_ : bounds_).push_back(set);
     contact_ = ph_.contact.get();
@@ -75,32 +75,11 @@ class PhaseChecker {
   double time_of(double tau) const { return t0_ + tau * duration_; }
 
   /// q, q̇, q̈ of the interpolant at τ.
-  void state_at(double tau) {
-    const ocp::OcpProblem& P = *lp_.problem;
-    if (ph_.bspline) {
-      q_ = P.sample(ph_.id, 0, tau, x_);
-      qd_ = P.sample(ph_.id, 1, tau, x_);
-      qdd_ = P.sample(ph_.id, 2, tau, x_);
-    } else {
-      const VecX s = P.sample(ph_.id, 0, tau, x_);
-      q_ = s.head(n_);
-      qd_ = s.tail(n_);
-      qdd_ = P.sample(ph_.id, 1, tau, x_);
-    }
-  }
+  void state_at(double tau) { body_state_at(lp_, p_, tau, x_, q_, qd_, qdd_); }
 
   /// The node forces (N), linear from node to node, at τ.
   void node_forces_at(double tau) {
-    const int m = static_cast<int>(f_lin_.size());
-    if (m == 0) return;
-    const ocp::OcpProblem& P = *lp_.problem;
-    const int K = P.num_nodes(ph_.id), offset = P.variable_offset(contact_->forces);
-    int k = 0;
-    while (k + 1 < K - 1 && P.node_tau(ph_.id, k + 1) <= tau) ++k;
-    const int k1 = std::min(k + 1, K - 1);
-    const double a0 = P.node_tau(ph_.id, k), a1 = P.node_tau(ph_.id, k1);
-    const double w = a1 > a0 ? std::clamp((tau - a0) / (a1 - a0), 0.0, 1.0) : 0.0;
-    f_lin_ = contact_->force_scale * ((1.0 - w) * x_.segment(offset + k * m, m) + w * x_.segment(offset + k1 * m, m));
+    if (f_lin_.size() > 0) f_lin_ = predyn::node_forces_at(lp_, p_, tau, x_);
   }
 
   /// At τ: the inverse-dynamics torques, the loads' forces, the contact forces (balancing when the
@@ -201,6 +180,7 @@ class PhaseChecker {
   const LoadedProblem& lp_;
   const Model& model_;
   const PhaseInfo& ph_;
+  const int p_;
   const VecX& x_;
   const int n_;
   Data data_, replay_data_;

@@ -6,6 +6,8 @@
 #include <charconv>
 #include <cmath>
 #include <iterator>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
@@ -431,6 +433,28 @@ std::string format_csv(const std::vector<std::string>& header, const Eigen::Matr
     out.push_back('\n');
   }
   return out;
+}
+
+std::string opensim_mot(const Model& model, const std::string& file_name, const std::vector<double>& times,
+                        const Eigen::MatrixXd& q) {
+  std::string table;
+  int rows = 0;
+  double last = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    if (!(times[i] > last)) continue;
+    last = times[i];
+    ++rows;
+    table += fmt::format("{:.10g}", times[i]);
+    for (int j = 0; j < model.nq; ++j) {
+      const double v = q(static_cast<Eigen::Index>(i), j);
+      table += fmt::format("\t{:.12g}", model.joints[j].type == JointType::Revolute ? v * 180.0 / std::numbers::pi : v);
+    }
+    table += "\n";
+  }
+  std::string out =
+      fmt::format("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=yes\nendheader\ntime", file_name, rows, model.nq + 1);
+  for (const Joint& j : model.joints) out += "\t" + j.name;
+  return out + "\n" + table;
 }
 
 }  // namespace predyn

@@ -86,4 +86,12 @@ Motion read_motion_csv(const std::string& path, const Model& model);
 /// header.size() != rows.cols().
 std::string format_csv(const std::vector<std::string>& header, const Eigen::MatrixXd& rows);
 
+/// A motion as an OpenSim motion file (.mot, Storage format): the file name, `version=1`, the row
+/// and column counts, `inDegrees=yes` and `endheader`, then the tab-separated table of time and one
+/// column a joint (revolute joints in degrees). Row i of `q` is the posture at times[i]; a row whose
+/// time does not increase on the previous one is left out (OpenSim wants time strictly increasing).
+/// The column names are on line 7.
+std::string opensim_mot(const Model& model, const std::string& file_name, const std::vector<double>& times,
+                        const Eigen::MatrixXd& q);
+
 }  // namespace predyn

@@ -59,18 +59,6 @@ bool is_non_finite_number(std::string_view cell) {
   return ec == std::errc() && end == cell.data() + cell.size() && !std::isfinite(v);
 }
 
-/// The fields of one line split at `separator`.
-std::vector<std::string_view> split(std::string_view line, char separator) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t k = line.find(separator, start);
-    fields.push_back(line.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start));
-    if (k == std::string_view::npos) return fields;
-    start = k + 1;
-  }
-}
-
 }  // namespace
 
 void check_output_folder(const std::string& dir) {
@@ -172,10 +160,10 @@ std::optional<NonFiniteCell> first_non_finite_cell(std::string_view table, char 
     ++line;
     if (line < header_line) continue;
     if (line == header_line) {
-      for (std::string_view h : split(text, separator)) header.emplace_back(h);
+      for (std::string_view h : split_fields(text, separator)) header.emplace_back(h);
       continue;
     }
-    const std::vector<std::string_view> fields = split(text, separator);
+    const std::vector<std::string_view> fields = split_fields(text, separator);
     for (std::size_t c = 0; c < fields.size(); ++c) {
       if (!is_non_finite_number(fields[c])) continue;
       const std::string column = c < header.size() ? header[c] : fmt::format("column {}", c + 1);
@@ -196,6 +184,17 @@ std::optional<std::string> non_finite_in_table(const std::string& file, std::str
                                                std::size_t header_line, const CellFilter& allowed) {
   if (auto cell = first_non_finite_cell(table, separator, header_line, allowed)) return describe_non_finite(file, *cell);
   return std::nullopt;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line, char separator) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t k = line.find(separator, start);
+    fields.push_back(line.substr(start, k == std::string_view::npos ? std::string_view::npos : k - start));
+    if (k == std::string_view::npos) return fields;
+    start = k + 1;
+  }
 }
 
 }  // namespace predyn

@@ -80,6 +80,10 @@ std::optional<NonFiniteCell> first_non_finite_cell(std::string_view table, char 
 /// "<file>:<line>: column '<column>' (row <row>) is <text>, not a finite number".
 std::string describe_non_finite(const std::string& file, const NonFiniteCell& cell);
 
+/// The fields of one line split at `separator` (views into `line`; an empty field between two
+/// separators is kept).
+std::vector<std::string_view> split_fields(std::string_view line, char separator);
+
 /// first_non_finite_cell on a table about to be written to `file`, described; nullopt when every
 /// cell that must be finite is.
 std::optional<std::string> non_finite_in_table(const std::string& file, std::string_view table, char separator = ',',

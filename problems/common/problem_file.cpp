@@ -667,6 +667,37 @@ std::vector<SolutionRow> solution_rows(const LoadedProblem& lp, int p) {
   return rows;
 }
 
+void body_state_at(const LoadedProblem& lp, int p, double tau, const Eigen::VectorXd& x, Eigen::VectorXd& q,
+                   Eigen::VectorXd& qd, Eigen::VectorXd& qdd) {
+  const PhaseInfo& ph = lp.phases.at(p);
+  const ocp::OcpProblem& P = *lp.problem;
+  if (ph.bspline) {
+    q = P.sample(ph.id, 0, tau, x);
+    qd = P.sample(ph.id, 1, tau, x);
+    qdd = P.sample(ph.id, 2, tau, x);
+    return;
+  }
+  const VecX s = P.sample(ph.id, 0, tau, x);
+  const int n = static_cast<int>(s.size()) / 2;
+  q = s.head(n);
+  qd = s.tail(n);
+  qdd = P.sample(ph.id, 1, tau, x);
+}
+
+Eigen::VectorXd node_forces_at(const LoadedProblem& lp, int p, double tau, const Eigen::VectorXd& x) {
+  const PhaseInfo& ph = lp.phases.at(p);
+  const ocp::OcpProblem& P = *lp.problem;
+  const int m = ph.contact ? 3 * static_cast<int>(ph.contact->points.size()) : 0;
+  if (m == 0) return VecX();
+  const int K = P.num_nodes(ph.id), offset = P.variable_offset(ph.contact->forces);
+  int k = 0;
+  while (k + 1 < K - 1 && P.node_tau(ph.id, k + 1) <= tau) ++k;
+  const int k1 = std::min(k + 1, K - 1);
+  const double t0 = P.node_tau(ph.id, k), t1 = P.node_tau(ph.id, k1);
+  const double a = t1 > t0 ? std::clamp((tau - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
+  return ph.contact->force_scale * ((1.0 - a) * x.segment(offset + k * m, m) + a * x.segment(offset + k1 * m, m));
+}
+
 Eigen::VectorXd solution_values(const LoadedProblem& lp, int p, double tau, const Eigen::VectorXd& x) {
   const PhaseInfo& ph = lp.phases.at(p);
   const ocp::OcpProblem& P = *lp.problem;
@@ -679,15 +710,7 @@ Eigen::VectorXd solution_values(const LoadedProblem& lp, int p, double tau, cons
   if (ph.body_state && lp.model) {
     const int n = lp.model->nq;
     VecX q, qd, qdd;
-    if (ph.bspline) {
-      q = parts[0];
-      qd = parts[1];
-      qdd = parts[2];
-    } else {
-      q = parts[0].head(n);
-      qd = parts[0].tail(n);
-      qdd = parts[1];
-    }
+    body_state_at(lp, p, tau, x, q, qd, qdd);
     Data data(*lp.model);
     parts.push_back(inverse_dynamics(*lp.model, data, q, qd, qdd));
     total += n;
@@ -701,19 +724,10 @@ Eigen::VectorXd solution_values(const LoadedProblem& lp, int p, double tau, cons
     parts.push_back(where);
     total += static_cast<int>(where.size());
     if (ph.contact) {
-      // the forces are node variables: a node's own between nodes, linear from node to node
-      const int m = 3 * static_cast<int>(ph.contact->points.size()), K = P.num_nodes(ph.id);
-      VecX scaled = VecX::Zero(m);
-      if (m > 0) {
-        const int offset = P.variable_offset(ph.contact->forces);
-        int k = 0;
-        while (k + 1 < K - 1 && P.node_tau(ph.id, k + 1) <= tau) ++k;
-        const int k1 = std::min(k + 1, K - 1);
-        const double t0 = P.node_tau(ph.id, k), t1 = P.node_tau(ph.id, k1);
-        const double a = t1 > t0 ? std::clamp((tau - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
-        scaled = (1.0 - a) * x.segment(offset + k * m, m) + a * x.segment(offset + k1 * m, m);
-      }
-      parts.push_back(ph.contact->force_scale * scaled);
+      const int m = 3 * static_cast<int>(ph.contact->points.size());
+      const VecX forces = node_forces_at(lp, p, tau, x);
+      parts.push_back(forces);
+      const VecX scaled = forces / ph.contact->force_scale;
       std::vector<int> all(n);
       for (int j = 0; j < n; ++j) all[j] = j;
       const std::shared_ptr<ocp::Term> net = net_torque_term(*lp.model, ph.contact.get(), all);

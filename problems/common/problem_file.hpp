@@ -86,6 +86,15 @@ struct SolutionRow {
 /// that node's row, so no time appears twice within a phase.
 std::vector<SolutionRow> solution_rows(const LoadedProblem& problem, int p);
 
+/// q, q̇, q̈ of the model at normalized time τ of phase p (a phase that carries the model's state:
+/// the B-spline, or the collocation scheme's interpolant between nodes), for the NLP point x.
+void body_state_at(const LoadedProblem& problem, int p, double tau, const Eigen::VectorXd& x, Eigen::VectorXd& q,
+                   Eigen::VectorXd& qd, Eigen::VectorXd& qdd);
+
+/// The contact forces of phase p at τ in newtons (world frame, 3 per contact point): a node's own
+/// forces on a node, linear from node to node between them; empty without contact points.
+Eigen::VectorXd node_forces_at(const LoadedProblem& problem, int p, double tau, const Eigen::VectorXd& x);
+
 /// The values of those columns at normalized time τ of phase p, for the NLP point x.
 Eigen::VectorXd solution_values(const LoadedProblem& problem, int p, double tau, const Eigen::VectorXd& x);
 

@@ -14,6 +14,7 @@
 #include "dynamics/model_scaling.hpp"
 #include "dynamics/yaml_reader.hpp"
 #include "problems/common/data_paths.hpp"
+#include "problems/common/output_checks.hpp"
 #include "problems/common/problem_file.hpp"
 
 namespace predyn::sweeps {
@@ -73,24 +74,14 @@ void absolutize(YAML::Node node, const fs::path& base, std::vector<std::string>&
   }
 }
 
-std::vector<std::string> split(const std::string& s, char c) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t end = s.find(c, start);
-    out.push_back(s.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) return out;
-    start = end + 1;
-  }
-}
-
 /// The node at a dotted path (a number indexes a list, another word picks the list's element of
 /// that `name`); an undefined node when the path does not exist. Never creates anything.
 YAML::Node find_path(YAML::Node root, const std::string& path) {
   // reset() rebinds a handle; operator= would overwrite the node it refers to
   YAML::Node node;
   node.reset(root);
-  for (const std::string& part : split(path, '.')) {
+  for (const std::string_view field : split_fields(path, '.')) {
+    const std::string part(field);
     if (!node.IsDefined() || part.empty()) return YAML::Node(YAML::NodeType::Undefined);
     YAML::Node next(YAML::NodeType::Undefined);
     if (node.IsSequence()) {

@@ -914,28 +914,7 @@ void write_walking_solution_csv(const WalkingTrajectory& w, const std::string& p
 
 void write_opensim_mot(const WalkingTrajectory& w, const std::string& path) {
   check_trajectory(w);
-  const Model& m = *w.model;
-  std::vector<int> keep;  // OpenSim wants time strictly increasing
-  for (int i = 0; i < static_cast<int>(w.time.size()); ++i)
-    if (keep.empty() || w.time[i] > w.time[keep.back()]) keep.push_back(i);
-  // OpenSim motion file (.mot, Storage format): header lines up to "endheader", then a tab-separated table.
-  std::string out = std::filesystem::path(path).filename().string() + "\n";
-  out += "version=1\n";
-  out += fmt::format("nRows={}\n", keep.size());
-  out += fmt::format("nColumns={}\n", m.nq + 1);
-  out += "inDegrees=yes\n";
-  out += "endheader\n";
-  out += "time";
-  for (const Joint& j : m.joints) out += "\t" + j.name;
-  out += "\n";
-  for (int i : keep) {
-    out += fmt::format("{:.10g}", w.time[i]);
-    for (int j = 0; j < m.nq; ++j) {
-      const double v = m.joints[j].type == JointType::Revolute ? w.q(i, j) * kDeg : w.q(i, j);
-      out += fmt::format("\t{:.12g}", v);
-    }
-    out += "\n";
-  }
+  const std::string out = opensim_mot(*w.model, std::filesystem::path(path).filename().string(), w.time, w.q);
   write_file_atomically(path, out);
   // the column names are on the line after "endheader" (line 7); every cell below must be finite
   if (auto bad = non_finite_in_table(path, out, '\t', 7)) throw NonFiniteOutput(*bad);
