@@ -86,14 +86,19 @@ void make_read_only_folder(const fs::path& dir) {
 
 const char* kStages[] = {"initial.yaml", "normal.yaml", "final.yaml"};
 
-fs::path unsolvable_stage_files(const TempDir& dir, const std::string& model_for_final = "") {
+/// `model_for_all` replaces the shipped model in every stage (e.g. a copy that an unprivileged user
+/// can read wherever the checkout is).
+fs::path unsolvable_stage_files(const TempDir& dir, const std::string& model_for_final = "",
+                                const std::string& model_for_all = "") {
   const fs::path stages = dir.path() / "stages";
   fs::create_directories(stages);
   for (const char* name : kStages) {
     std::string text = read_text(kSource + "/problems/walking/" + name);
     const std::string rel = "model: ../../dynamics/models/lower_body_18dof.yaml";
     const bool other = std::string(name) == "final.yaml" && !model_for_final.empty();
-    const std::string model = other ? model_for_final : kModels + "/lower_body_18dof.yaml";
+    const std::string model = other                    ? model_for_final
+                              : !model_for_all.empty() ? model_for_all
+                                                       : kModels + "/lower_body_18dof.yaml";
     text.replace(text.find(rel), rel.size(), "model: " + model);
     text.replace(text.find("  max_iterations: 500\n"), 22, "  max_iterations: 0\n");
     write_text((stages / name).string(), text);
@@ -218,7 +223,11 @@ TEST(WalkChecks, AFileGivenAsOutIsRefusedBeforeSolving) {
 
 TEST(WalkChecks, AnOutputFolderThatCannotBeWrittenIsRefusedBeforeSolving) {
   TempDir dir;
-  const fs::path stages = unsolvable_stage_files(dir);
+  // the unprivileged run reads the model: a copy in the test's folder, not the checkout (which may
+  // sit in a folder only its owner can enter)
+  const std::string model = dir / "lower_body_18dof.yaml";
+  fs::copy_file(kModels + "/lower_body_18dof.yaml", model);
+  const fs::path stages = unsolvable_stage_files(dir, "", model);
   make_read_only_folder(dir.path() / "ro");
   const auto [status, message] = run_unprivileged([&](std::string& m) {
     std::ostringstream out, err;
