@@ -23,12 +23,14 @@ namespace {
 
 void solve_normal_stride(benchmark::State& state, const std::string& file_path, WalkingMode mode,
                          solvers::HessianMode hessian, int threads = 2,
-                         std::optional<FootStrike> strike = std::nullopt) {
+                         std::optional<FootStrike> strike = std::nullopt,
+                         TorqueCost cost = TorqueCost::MinMax) {
   ocp::OcpProblem::set_default_hessian_threads(threads);
   const WalkingStageFile file = load_walking_stage_file(file_path);
   WalkingStageSpec spec = file.spec;
   spec.mode = mode;
   if (strike) spec.gait.strike = *strike;
+  if (cost != TorqueCost::MinMax) spec.torque_cost = cost;
   solvers::SolverOptions options = file.solver;
   options.quiet = true;
   options.hessian = hessian;
@@ -54,11 +56,12 @@ void BM_NormalStrideWholeBody(benchmark::State& state) {
 }
 
 /// The normal running stride (problems/running/normal.yaml: kinematic warm start, contact mode on
-/// the nodes, then with its force samples), heel or forefoot strike. Goal (docs/running.md): 10 s,
-/// 200 Ipopt iterations.
+/// the nodes, then with its force samples), heel or forefoot strike, with the files' min-max cost or
+/// Eq. 8's effort. Goal (docs/running.md): 10 s, 200 Ipopt iterations.
 void BM_RunningStride(benchmark::State& state) {
   solve_normal_stride(state, PREDYN_PROBLEMS_DIR "/running/normal.yaml", WalkingMode::Contact,
-                      solvers::HessianMode::Exact, 2, state.range(0) == 0 ? FootStrike::Heel : FootStrike::Forefoot);
+                      solvers::HessianMode::Exact, 2, state.range(0) == 0 ? FootStrike::Heel : FootStrike::Forefoot,
+                      state.range(1) == 0 ? TorqueCost::MinMax : TorqueCost::Effort);
 }
 
 /// Robustness on the shipped normal stage (contact mode): five standing guesses
@@ -99,6 +102,10 @@ BENCHMARK(BM_NormalStride)
 
 BENCHMARK(BM_NormalStrideWholeBody)->Iterations(1)->Unit(benchmark::kSecond);
 
-BENCHMARK(BM_RunningStride)->Arg(0)->Arg(1)->ArgName("forefoot")->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RunningStride)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"forefoot", "effort"})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 BENCHMARK_MAIN();

@@ -346,6 +346,23 @@ std::vector<ocp::Input> TermContext::torque_inputs(const PhaseInfo& ph, const Ph
   return in;
 }
 
+std::vector<ocp::Input> TermContext::sample_torque_inputs(const PhaseInfo& ph, int k, int b) const {
+  const PhaseContact& contact = *ph.contact;
+  const int C = static_cast<int>(contact.points.size());
+  std::vector<ocp::Input> in = body_inputs(ph, PhasePoint{-1, contact.sample_tau[k][b]});
+  in.push_back(problem_.node_variable(contact.forces_between, k, 3 * C * b, 3 * C));
+  return in;
+}
+
+std::vector<int> TermContext::sampled_intervals(const PhaseInfo& ph, const std::vector<int>& ks) const {
+  std::vector<int> out;
+  const PhaseContact* contact = ph.contact.get();
+  if (!contact || contact->samples <= 0 || !contact->loads.empty()) return out;
+  for (size_t i = 0; i + 1 < ks.size(); ++i)
+    if (ks[i + 1] == ks[i] + 1) out.push_back(ks[i]);
+  return out;
+}
+
 std::vector<PhasePoint> TermContext::points(const PhaseInfo& ph, const Where& w, int between,
                                             const YAML::Node& between_node) const {
   const std::vector<int> ks = nodes(ph, w);
@@ -706,21 +723,17 @@ void joint_torque_minmax_term(const TermContext& c) {
     tau = c.torque_term(ph, joints);  // τ − Σ Jᵀ F on a phase with contact forces or loads
   }
   // on a phase with force samples between the nodes, the min-max (and balance) holds there too
-  const bool samples = contact && contact->samples > 0 && contact->loads.empty();
-  const int C = contact ? static_cast<int>(contact->points.size()) : 0;
   const std::vector<int> ks = c.nodes(ph, c.where(Where::all()));
+  const std::vector<int> sampled = c.sampled_intervals(ph, ks);
   // rows named after what they hold: the balance's and the torques', on a node or between nodes
   const std::string rows_name = balance ? "newton-euler balance and " + c.name() : c.name();
   std::vector<ocp::OcpProblem::EpigraphItem> items;
-  for (size_t i = 0; i < ks.size(); ++i) {
-    const int k = ks[i];
+  for (const int k : ks) {
     items.push_back({rows_name, tau, c.torque_inputs(ph, {k, -1.0}), ph.id.index, k, balanced, balanced});
-    if (!samples || i + 1 == ks.size() || ks[i + 1] != k + 1) continue;
-    for (int b = 0; b < contact->samples; ++b) {
-      std::vector<ocp::Input> in = c.body_inputs(ph, PhasePoint{-1, contact->sample_tau[k][b]});
-      in.push_back(c.problem().node_variable(contact->forces_between, k, 3 * C * b, 3 * C));
-      items.push_back({rows_name + " between nodes", tau, in, ph.id.index, k, balanced, balanced});
-    }
+    if (!std::binary_search(sampled.begin(), sampled.end(), k)) continue;
+    for (int b = 0; b < contact->samples; ++b)
+      items.push_back({rows_name + " between nodes", tau, c.sample_torque_inputs(ph, k, b), ph.id.index, k, balanced,
+                       balanced});
   }
   c.problem().add_minmax_epigraph(c.name(), items, w, c.weight(), initial_bound(c, p), lower);
 }

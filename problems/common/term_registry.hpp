@@ -147,6 +147,12 @@ class TermContext {
   /// With contact forces only nodes (they are node variables): InputError at `at` between nodes.
   std::vector<ocp::Input> torque_inputs(const PhaseInfo& phase, const PhasePoint& point,
                                         const YAML::Node& at = YAML::Node()) const;
+  /// The inputs of torque_term() at force sample `b` inside node interval `k` of a phase with
+  /// contact force samples (`samples_between_nodes`): [q; q̇; q̈] at the sample's τ and its forces.
+  std::vector<ocp::Input> sample_torque_inputs(const PhaseInfo& phase, int k, int b) const;
+  /// The node intervals [k, k + 1] of `nodes` (sorted) whose force samples a torque term holds on
+  /// too: both ends in the set, on a phase with contact force samples and no loads (else none).
+  std::vector<int> sampled_intervals(const PhaseInfo& phase, const std::vector<int>& nodes) const;
   /// The points of `w` for a node-set term: its nodes (as nodes()) and, when `between` > 0, that many
   /// evenly spaced τ inside each interval between consecutive nodes of the set (B-spline phases only:
   /// a constraint there holds between the nodes too; InputError at `between_node` on collocation).

@@ -189,7 +189,24 @@ double read_weight(const YamlReader& r, const YAML::Node& c, const char* key) {
 /// `cost`: the weights added to the min-max joint torque (Eq. 1) and whether it is normalized by the
 /// torque limits.
 void read_cost(const YamlReader& r, const YAML::Node& c, WalkingStageSpec& s) {
-  r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing", "standing_posture"}, "cost");
+  r.allow_keys(c, {"normalize_by_torque_limits", "smoothing", "seed_smoothing", "standing_posture", "torques", "impulse_weight", "impulse_window"},
+               "cost");
+  if (YamlReader::present(c["torques"])) {
+    const std::string t = r.str(c["torques"], "torques");
+    if (t == "minmax")
+      s.torque_cost = TorqueCost::MinMax;
+    else if (t == "effort")
+      s.torque_cost = TorqueCost::Effort;
+    else
+      r.fail(c["torques"], fmt::format("torques: expected minmax or effort, got '{}'", t));
+  }
+  if (YamlReader::present(c["impulse_weight"])) {
+    s.impulse_weight = read_weight(r, c, "impulse_weight");
+    if (s.torque_cost != TorqueCost::Effort || s.mode != WalkingMode::Contact)
+      r.fail(c["impulse_weight"], "impulse_weight: with 'torques: effort' in contact mode only (the paper's Eq. 8)");
+  }
+  if (YamlReader::present(c["impulse_window"]))
+    s.impulse_window = r.number_in(c["impulse_window"], "impulse_window", 1e-3, 1.0, " s");
   if (YamlReader::present(c["smoothing"])) s.smoothing = read_weight(r, c, "smoothing");
   if (YamlReader::present(c["seed_smoothing"])) s.seed_smoothing = read_weight(r, c, "seed_smoothing");
   if (YamlReader::present(c["standing_posture"])) {

@@ -997,6 +997,57 @@ void emit_max_torque(const StageSetup& s, const std::vector<int>& actuated, std:
             fmt::format("weights: {}, lower_weights: {}", list(w.up), list(w.lo)) + fused);
 }
 
+/// Effort cost (Eq. 8): ∫ Σ_j w_j τ_j² dt over the actuated joints (w_j = 1 / L_j² with
+/// normalize_torques, L_j the larger of the joint's torque limits), as the joint_torque_squares term.
+void emit_effort(const StageSetup& s, const std::vector<int>& actuated, std::string& doc) {
+  if (s.spec.normalize_torques) {
+    emit_term(doc, "effort", "joint_torque_squares", "", "normalize: true");
+    return;
+  }
+  std::string joints;
+  for (int j : actuated) joints += (joints.empty() ? "" : ", ") + s.model.joints[j].name;
+  emit_term(doc, "effort", "joint_torque_squares", "", "joints: [" + joints + "]");
+}
+
+/// A foot's supports in the schedule: chains of contact windows, each starting where the previous
+/// one ends; (begin, end) in normalized time.
+std::vector<Eigen::Vector2d> supports_of(const std::vector<ContactWindow>& windows) {
+  std::vector<Eigen::Vector2d> out;
+  for (const ContactWindow& w : windows) {
+    if (w.mode == FootContact::Swing) continue;
+    if (!out.empty() && std::abs(w.begin - out.back()[1]) < 1e-9)
+      out.back()[1] = w.end;
+    else
+      out.emplace_back(w.begin, w.end);
+  }
+  return out;
+}
+
+/// The strike and toe-off impulses of Eq. 8 (contact mode, with an impulse weight): for each foot
+/// and support, a contact_impulse term of its four points over impulse_window seconds after its
+/// strike and one before its toe-off — not where the foot stands at the stage's start or end (no
+/// strike there, no toe-off). The normal stage's support at τ = 0 is the right foot's strike.
+void emit_impulses(const StageSetup& s, const ContactSchedule& schedule, const StageFeet& feet, std::string& doc) {
+  const double w = s.spec.impulse_weight, d = s.spec.impulse_window / s.T;
+  if (!(w > 0.0)) return;
+  const bool periodic = s.stage == WalkingStage::Normal;
+  for (int side = 0; side < 2; ++side) {
+    std::string points;
+    for (int ci = 4 * side; ci < 4 * side + 4; ++ci) points += (points.empty() ? "" : ", ") + feet.name(ci);
+    const char* foot = side == 0 ? "right" : "left";
+    for (const Eigen::Vector2d& sup : supports_of(schedule.foot(side))) {
+      const double a = sup[0], b = sup[1];
+      if (b - a < 1e-9) continue;  // the normal stage's strike at its end: the next stride's
+      if (a > 1e-9 || periodic)
+        emit_term(doc, fmt::format("{} strike impulse", foot), "contact_impulse",
+                  fmt::format("{{window: [{}, {}]}}", num(a), num(std::min(b, a + d))), "points: [" + points + "]", w);
+      if (b < 1.0 - 1e-9)
+        emit_term(doc, fmt::format("{} toe-off impulse", foot), "contact_impulse",
+                  fmt::format("{{window: [{}, {}]}}", num(std::max(a, b - d)), num(b)), "points: [" + points + "]", w);
+    }
+  }
+}
+
 /// Contact mode: the phase's ground forces at the 8 foot points (docs/body-terms.md, "Contact"):
 /// each point's contact windows from the schedule, zero where its contact begins or ends (touch-down
 /// and lift-off without impact; the normal stage wraps around), F_z in [min_normal_force, 3] body
@@ -1105,14 +1156,25 @@ std::string stage_document(const StageSetup& s, const ContactSchedule& schedule,
   doc += "terms:\n";
   emit_footprint_rows(s, schedule, feet, out, doc);
   emit_floor_rows_between_nodes(s, feet, out, doc);
+  const bool effort = spec.torque_cost == TorqueCost::Effort;
   if (spec.mode == WalkingMode::Seed) {
     emit_zmp_rows_and_torques(s, schedule, feet, doc);
-    emit_max_torque(s, out.actuated, doc, false);
+    if (effort)
+      emit_effort(s, out.actuated, doc);
+    else
+      emit_max_torque(s, out.actuated, doc, false);
   } else if (spec.mode == WalkingMode::Contact) {
     // the friction pyramids of the node forces and the force samples, then the balance of the
     // virtual joints and the min-max of the actuated joints' torques, one term per node and sample
+    // (with the effort cost: the balance on the nodes and samples, the effort, the impulses)
     emit_term(doc, "friction cone", "contact_friction", "", "");
-    emit_max_torque(s, out.actuated, doc, true);
+    if (effort) {
+      emit_term(doc, "newton-euler balance", "passive_joints", "", "");
+      emit_effort(s, out.actuated, doc);
+      emit_impulses(s, schedule, feet, doc);
+    } else {
+      emit_max_torque(s, out.actuated, doc, true);
+    }
   }
   const double smoothing = smoothing_weight(spec);
   if (smoothing > 0.0) emit_term(doc, "smoothing", "control_point_smoothing", "", "", smoothing);
@@ -1206,6 +1268,9 @@ std::string describe_walking_constraint(const WalkingStageProblem& stage, int ro
 }
 
 WalkingStageProblem build_walking_stage_directly(const Model& model, const WalkingStageSpec& spec) {
+  if (spec.torque_cost != TorqueCost::MinMax)
+    bad("walking: the direct assembly is the walking stages' reference for the min-max cost; the effort cost is "
+        "built from the stage's problem document");
   if (spec.gait.running())
     bad("walking: the direct assembly is the walking stages' reference; running stages are built from their "
         "problem document (build_walking_stage)");

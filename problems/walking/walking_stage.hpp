@@ -40,6 +40,11 @@ namespace predyn {
 enum class WalkingMode { Kinematic,
                          Seed,
                          Contact };
+/// The stage's torque cost: the walk's min-max of the joint torques (each by its limit with
+/// normalize_torques), or the running formulation's Eq. 8 effort ∫ Σ_j (τ_j / L_j)² dt plus, with a
+/// weight, the strike and toe-off impulses (docs/running.md).
+enum class TorqueCost { MinMax,
+                        Effort };
 enum class WalkingStage { Initial,
                           Normal,
                           Final };
@@ -116,6 +121,12 @@ struct WalkingStageSpec {
   double min_normal_force = 0.03;
   double friction_margin = 0.3;
   bool normalize_torques = true;  ///< cost max |τ_i| / limit_i instead of max |τ_i|
+  TorqueCost torque_cost = TorqueCost::MinMax;
+  /// Effort cost in contact mode: weight w of w Σ |I|² over every foot's strike and toe-off
+  /// impulses I = ∫ Σ F dt (body weights × s; the contact_impulse term) over impulse_window seconds
+  /// after each strike and before each toe-off (windows snapped outward to the nodes).
+  double impulse_weight = 0.0;
+  double impulse_window = 0.05;
   /// Weight w of the smoothing cost ≈ w ∫ Σ_j q̈_j² dt (second differences of the control points,
   /// see build_walking_stage). The min-max cost is
   /// flat over a large set of motions (only the largest torque counts); without this term Ipopt

@@ -350,7 +350,7 @@ TEST(SolveCommand, BadInputExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run_solve(file, "", "", out.string(), false, err), 2);
   EXPECT_EQ(err.str(), "predyn: error: " + file +
                            ":7:12: unknown term type 'integral_cubes' (valid types: angular_momentum, boundary, "
-                           "center_of_mass, center_of_mass_cost, contact_friction, continuity, control_point_smoothing, final_value, hand_grasp, integral_linear, integral_squares, "
+                           "center_of_mass, center_of_mass_cost, contact_friction, contact_impulse, continuity, control_point_smoothing, final_value, hand_grasp, integral_linear, integral_squares, "
                            "joint_torque_bounds, joint_torque_minmax, joint_torque_squares, minimum_time, minmax, "
                            "passive_joints, path_bounds, periodicity, plane_distance, point_position, point_velocity, "
                            "segment_axis, zmp_in_support)\n");

@@ -86,6 +86,27 @@ terms:
 )";
 }
 
+/// Standing still for 0.5 s on four foot points (every control point at q = 0: the forces are the
+/// only unknowns) on `nodes` nodes, balanced, minimizing the net torques' squares; `contact` adds
+/// lines to the phase's contact, `terms` to its terms.
+std::string standing_problem(int nodes, const std::string& contact, const std::string& terms) {
+  return "model: " + kLowerBody + R"(
+phases:
+  - name: stand
+    duration: 0.5
+    from_model: true
+    parametrization: {type: bspline, degree: 1, control_points: 2, nodes: )" +
+         std::to_string(nodes) + R"(}
+    bounds: {q: {lower: 0, upper: 0}}
+    contact:
+      points: [right_heel, right_toe, left_heel, left_toe]
+)" + contact +
+         R"(terms:
+  - {name: balance, type: passive_joints, phase: stand}
+  - {type: joint_torque_squares, phase: stand}
+)" + terms;
+}
+
 /// The scaled forces of node k (3 per contact point) at the solution x.
 VecX forces_at(const LoadedProblem& lp, int phase, int k, const VecX& x) {
   const PhaseContact& pc = *lp.phases.at(phase).contact;
@@ -121,20 +142,7 @@ double hopper_acceleration(double h, double T, double t) { return 6.0 * h / (T *
 
 TEST(ContactForces, StandingStillTheForcesCarryTheWeightAndTheirCentreOfPressureIsTheCentreOfMass) {
   // every control point fixed at the standing posture q = 0: the forces are the only unknowns
-  const std::string text = "model: " + kLowerBody + R"(
-phases:
-  - name: stand
-    duration: 0.5
-    from_model: true
-    parametrization: {type: bspline, degree: 1, control_points: 2, nodes: 3}
-    bounds: {q: {lower: 0, upper: 0}}
-    contact:
-      points: [right_heel, right_toe, left_heel, left_toe]
-      friction: {model: pyramid, coefficient: 0.8}
-terms:
-  - {name: balance, type: passive_joints, phase: stand}
-  - {type: joint_torque_squares, phase: stand}
-)";
+  const std::string text = standing_problem(3, "      friction: {model: pyramid, coefficient: 0.8}\n", "");
   LoadedProblem lp = load_problem_from_string(text, "stand.yaml");
   const solvers::SolveResult r = solve(lp);
   ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
@@ -527,6 +535,106 @@ phases:
   EXPECT_NE(e.find("at least 3 named points"), std::string::npos) << e;
   e = term_error("  - {type: zmp_in_support, phase: stand, parameters: {points: [right_heel, left_heel, right_toe], margin: 0.5}}\n");
   EXPECT_NE(e.find("margin: expected metres in [0, 0.1]"), std::string::npos) << e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// contact_impulse: the ground-force impulse over a window
+
+/// The value of the cost named `name` at x.
+double cost_value(LoadedProblem& lp, const VecX& x, const std::string& name) {
+  for (const auto& t : lp.problem->term_reports(x))
+    if (t.is_cost && t.name == name) return t.value;
+  ADD_FAILURE() << "no cost named " << name;
+  return std::nan("");
+}
+
+TEST(ContactImpulse, StandingStillItIsTheWeightTimesTheWindowAndTheSamplesAreBalancedToo) {
+  // standing on four points for 0.5 s with a force sample inside each of the 4 intervals: the
+  // balance (passive_joints) holds on the samples too, so over [0.25, 0.75] of the phase the floor
+  // pushes 1 body weight × 0.25 s whatever the distribution; its horizontal impulse is zero
+  const std::string text = standing_problem(5, "      samples_between_nodes: 1\n", R"(  - {name: vertical, type: contact_impulse, phase: stand, where: {window: [0.25, 0.75]}, weight: 2, parameters: {components: [z]}}
+  - {name: horizontal, type: contact_impulse, phase: stand, weight: 3, parameters: {components: [x, y]}}
+  - {name: right foot, type: contact_impulse, phase: stand, weight: 1, parameters: {points: [right_heel, right_toe], components: [z]}}
+)");
+  LoadedProblem lp = load_problem_from_string(text, "impulse.yaml");
+  const solvers::SolveResult r = solve(lp);
+  ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
+  EXPECT_NEAR(cost_value(lp, r.x, "vertical"), 2.0 * 0.25 * 0.25, 1e-8);
+  EXPECT_NEAR(cost_value(lp, r.x, "horizontal"), 0.0, 1e-8);
+  // the impulse cost unloads the right foot as far as the balance lets it: the left foot cannot
+  // stand alone (the centre of mass is between the feet), so some force stays on the right one
+  const double right = cost_value(lp, r.x, "right foot");
+  EXPECT_GT(right, 1e-6);
+  EXPECT_LT(right, 0.5 * 0.5 * 0.5);
+  const PhaseContact& pc = *lp.phases[0].contact;
+  const VecX between = r.x.segment(lp.problem->variable_offset(pc.forces_between), 4 * 12);
+  for (int k = 0; k < 4; ++k) {
+    double fz = 0.0;
+    for (int c = 0; c < 4; ++c) fz += between[12 * k + 3 * c + 2];
+    EXPECT_NEAR(fz, 1.0, 1e-8) << "the sample inside interval " << k << " carries the weight";
+  }
+}
+
+TEST(ContactImpulse, ThePushingHopperGetsItsMomentumChangePlusItsWeightOverTheWindow) {
+  // the impulse-momentum theorem: ∫ F_z dt over [t_a, t_b] = m (ż_b − ż_a) + (m + m_foot) g (t_b − t_a)
+  const std::string model = written("hopper_impulse.yaml", kHopper);
+  const std::string text = "model: " + model + R"(
+phases:
+  - name: push
+    duration: 1.0
+    from_model: true
+    parametrization: {type: bspline, degree: 4, control_points: 12, nodes: 41}
+    bounds: {q: {lower: [0, -1], upper: [0, 2]}}
+    contact: {points: [foot], samples_between_nodes: 1}
+terms:
+  - {type: boundary, phase: push, where: start, parameters: {channel: q, value: [0, 0]}}
+  - {type: boundary, phase: push, where: end, parameters: {channel: q, value: [0, 0.2]}}
+  - {type: boundary, phase: push, where: start, parameters: {channel: qd, value: [0, 0]}}
+  - {type: boundary, phase: push, where: end, parameters: {channel: qd, value: [0, 0]}}
+  - {type: passive_joints, phase: push}
+  - {type: joint_torque_squares, phase: push, parameters: {joints: [leg]}}
+  - {name: impulse, type: contact_impulse, phase: push, where: {window: [0.05, 0.4]}, weight: 1.0e-3, parameters: {components: [z]}}
+)";
+  LoadedProblem lp = load_problem_from_string(text, "hopper_impulse.yaml");
+  const solvers::SolveResult r = solve(lp);
+  ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
+  const ocp::PhaseId ph = lp.phases[0].id;
+  const double zd_a = lp.problem->sample(ph, 1, 0.05, r.x)[1], zd_b = lp.problem->sample(ph, 1, 0.4, r.x)[1];
+  ASSERT_GT(std::abs(zd_b - zd_a), 0.1) << "the test could not tell the momentum change from none";
+  const double scale = lp.phases[0].contact->force_scale;
+  const double impulse = (10.0 * (zd_b - zd_a) + 11.0 * kG * 0.35) / scale;
+  EXPECT_NEAR(cost_value(lp, r.x, "impulse"), 1e-3 * impulse * impulse, 1e-3 * 1e-3 * impulse * impulse);
+}
+
+TEST(ContactImpulse, ItsInputErrorsNameThePlace) {
+  const auto error = [](const std::string& contact, const std::string& term) -> std::string {
+    try {
+      load_problem_from_string("model: " + kLowerBody + R"(
+phases:
+  - name: stand
+    duration: 0.5
+    from_model: true
+    parametrization: {type: bspline, degree: 1, control_points: 2, nodes: 3}
+)" + contact + "terms:\n" + term,
+                               "impulse_errors.yaml");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string contact = "    contact: {points: [right_heel, left_heel]}\n";
+  std::string e = error("", "  - {type: contact_impulse, phase: stand}\n");
+  EXPECT_NE(e.find("has no contact forces"), std::string::npos) << e;
+  e = error(contact, "  - {type: contact_impulse, phase: stand, parameters: {points: [right_toe]}}\n");
+  EXPECT_NE(e.find("'right_toe' is not a contact point of phase 'stand' (its points: right_heel, left_heel)"),
+            std::string::npos)
+      << e;
+  e = error(contact, "  - {type: contact_impulse, phase: stand, parameters: {points: [left_heel, left_heel]}}\n");
+  EXPECT_NE(e.find("listed twice"), std::string::npos) << e;
+  e = error(contact, "  - {type: contact_impulse, phase: stand, where: end}\n");
+  EXPECT_NE(e.find("needs at least two nodes"), std::string::npos) << e;
+  e = error(contact, "  - {type: contact_impulse, phase: stand, parameters: {components: [w]}}\n");
+  EXPECT_NE(e.find("unknown component 'w'"), std::string::npos) << e;
 }
 
 // ---------------------------------------------------------------------------------------------

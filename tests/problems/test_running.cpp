@@ -1,6 +1,7 @@
 // Running on the walking stage machinery: the contact schedule with flights, the composition of a
 // run's distance, the stage files' running keys, the reference data and the running summary, and a
 // solved stride whose flights are ballistic.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -197,6 +198,65 @@ TEST(RunningFiles, TheShippedStagesReadAndRunningKeysAreChecked) {
   expect_rejected("normal", "  step_frequency:", "  step_length: 1.1\n  step_frequency:", "step_frequency");
   expect_rejected("normal", "dynamics: contact", "dynamics: contact\nduration_strides: 2", "duration_strides");
   expect_rejected("initial", "duration_strides: 2", "duration_strides: 9", "duration_strides");
+  // the whole-body stages: every joint of whole_body_55dof moves (the arms swing freely), under
+  // Eq. 8's effort, in which the arms' torques count as the legs' do
+  for (const char* stage : {"initial", "normal", "final"}) {
+    const WalkingStageFile w = load_walking_stage_file(dir + "whole_body/" + stage + ".yaml");
+    EXPECT_EQ(w.model->nq, 55) << stage << ": the upper body is free";
+    EXPECT_EQ(w.spec.torque_cost, TorqueCost::Effort) << stage;
+    EXPECT_TRUE(w.spec.gait.running()) << stage;
+  }
+  expect_rejected("normal", "cost:\n", "cost:\n  torques: comfort\n", "torques");
+  expect_rejected("normal", "cost:\n", "cost:\n  impulse_weight: 10\n", "impulse_weight");
+  expect_rejected("normal", "cost:\n", "cost:\n  torques: effort\n  impulse_weight: -1\n", "impulse_weight");
+  expect_rejected("normal", "cost:\n", "cost:\n  torques: effort\n  impulse_window: 2\n", "impulse_window");
+}
+
+TEST(RunningCost, TheEffortCostExpandsIntoBalanceEffortAndTheImpulsesOfEveryStrikeAndToeOff) {
+  // Eq. 8 on the stride: the balance of the virtual joints on the nodes and samples, ∫ Σ (τ/limit)²
+  // and |I|² over 0.05 s after each strike and before each toe-off (stance σ = 0.35: the right foot
+  // strikes at 0 and leaves at 0.35, the left at 0.5 and 0.85); the stages standing at their start or
+  // end have no strike or toe-off there
+  const Model model = load_shipped_or_random("lower_body_18dof.yaml");
+  WalkingStageSpec spec = running_spec(WalkingStage::Normal);
+  spec.mode = WalkingMode::Contact;
+  spec.force_points = 1;
+  spec.torque_cost = TorqueCost::Effort;
+  spec.impulse_weight = 10.0;
+  spec.impulse_window = 0.05;
+  const std::string doc = expand_walking_stage(model, spec, "");
+  const auto count = [&](const std::string& what) {
+    int n = 0;
+    for (size_t at = doc.find(what); at != std::string::npos; at = doc.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("type: joint_torque_minmax"), 0);
+  EXPECT_EQ(count("type: passive_joints"), 1);
+  EXPECT_EQ(count("type: joint_torque_squares"), 1);
+  EXPECT_EQ(count("type: contact_impulse"), 4);
+  const double d = 0.05 / (2 * 1.1 / 3.0);  // the window in strides
+  for (const std::string& term :
+       {fmt::format("\"right strike impulse\", type: contact_impulse, phase: stride, where: {{window: [0, {}]}}", d),
+        fmt::format("\"left strike impulse\", type: contact_impulse, phase: stride, where: {{window: [0.5, {}]}}", 0.5 + d),
+        fmt::format("\"left toe-off impulse\", type: contact_impulse, phase: stride, where: {{window: [{}, 0.85]}}",
+                    0.85 - d)})
+    EXPECT_NE(doc.find(term), std::string::npos) << term << "\n"
+                                                 << doc.substr(doc.find("impulse") - 100, 1200);
+  spec.stage = WalkingStage::Initial;
+  spec.duration_strides = 2.0;
+  spec.nodes = 41;
+  spec.control_points = 28;
+  spec.boundary_state = VecX::Zero(2 * 18);
+  // four strikes (the last at the stage's end, the stride's: nothing after it here) and the four
+  // toe-offs before them, but the feet standing at the start neither strike nor leave there
+  const std::string initial = expand_walking_stage(model, spec, "");
+  int strikes = 0, toe_offs = 0;
+  for (size_t at = initial.find("strike impulse"); at != std::string::npos; at = initial.find("strike impulse", at + 1))
+    ++strikes;
+  for (size_t at = initial.find("toe-off impulse"); at != std::string::npos; at = initial.find("toe-off impulse", at + 1))
+    ++toe_offs;
+  EXPECT_EQ(strikes, 3);
+  EXPECT_EQ(toe_offs, 5);
 }
 
 TEST(RunningReference, TheShippedTableReadsAndABadRowNamesItsLine) {

@@ -20,13 +20,13 @@ namespace predyn {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTauTol = 1e-12;           ///< a τ this close to a window end is inside it
-constexpr double kMaxForceScale = 1.0e7;    ///< N: a force scale beyond is a typo
-constexpr double kMaxFriction = 10.0;       ///< a friction coefficient beyond is a typo
-constexpr double kMaxLoadMass = 1.0e4;      ///< kg
-constexpr double kMaxLoadForce = 1.0e6;     ///< N, per component
-constexpr double kMaxZmpMargin = 0.1;       ///< m
-constexpr double kMaxVerticalForce = 10.0;  ///< body weights
+constexpr double kTauTol = 1e-12;                ///< a τ this close to a window end is inside it
+constexpr double kMaxForceScale = 1.0e7;         ///< N: a force scale beyond is a typo
+constexpr double kMaxFriction = 10.0;            ///< a friction coefficient beyond is a typo
+constexpr double kMaxLoadMass = 1.0e4;           ///< kg
+constexpr double kMaxLoadForce = 1.0e6;          ///< N, per component
+constexpr double kMaxZmpMargin = 0.1;            ///< m
+constexpr double kMaxVerticalForce = 10.0;       ///< body weights
 constexpr double kMaxPolygonCoordinate = 100.0;  ///< m: a fixed support polygon's vertices
 
 /// The inputs from q̈ on (q̈ and the forces) and the root translations' q, q̇ are linear with no
@@ -633,7 +633,8 @@ std::shared_ptr<const PhaseContact> load_phase_contact(const YamlReader& r, cons
   const YAML::Node cn = pn["contact"], ln = pn["loads"], tn = pn["passive_torques"];
   if (!YamlReader::present(cn) && !YamlReader::present(ln) && !YamlReader::present(tn)) return nullptr;
   const std::string w = fmt::format("phase '{}'", ph.name);
-  const YAML::Node at = YamlReader::present(cn) ? cn : YamlReader::present(ln) ? ln : tn;
+  const YAML::Node at = YamlReader::present(cn) ? cn : YamlReader::present(ln) ? ln
+                                                                               : tn;
   if (!model) r.fail(at, w + ": contact and loads need a body model: add 'model: path/to/model.yaml' at the top");
   if (!ph.body_state)
     r.fail(at, w + " does not carry the model's state [q, qd, qdd], which contact forces and loads act on: use "
@@ -802,9 +803,87 @@ void contact_friction_term(const TermContext& c) {
   add_friction_rows(*ph.contact, ph, c.problem(), c.name());
 }
 
+/// The contact points a term names among its phase's (`points`; default all of them), as indices
+/// into PhaseContact::points.
+std::vector<int> phase_contact_points(const TermContext& c, const PhaseContact& pc, const YAML::Node& names) {
+  std::vector<int> out;
+  if (!YamlReader::present(names)) {
+    for (int i = 0; i < static_cast<int>(pc.points.size()); ++i) out.push_back(i);
+    return out;
+  }
+  if (!names.IsSequence() || names.size() == 0)
+    c.fail(names, "points: expected a non-empty list of the phase's contact points");
+  for (const YAML::Node& e : names) {
+    const std::string name = e.IsScalar() ? e.Scalar() : "";
+    const auto it = std::find_if(pc.points.begin(), pc.points.end(), [&](const auto& q) { return q.name == name; });
+    if (it == pc.points.end()) {
+      std::string known;
+      for (const auto& q : pc.points) known += (known.empty() ? "" : ", ") + q.name;
+      c.fail(e, fmt::format("points: '{}' is not a contact point of phase '{}' (its points: {})", name,
+                            c.phase().name, known));
+    }
+    const int i = static_cast<int>(it - pc.points.begin());
+    if (std::find(out.begin(), out.end(), i) != out.end()) c.fail(e, fmt::format("points: '{}' listed twice", name));
+    out.push_back(i);
+  }
+  return out;
+}
+
+/// weight · |I|² with I = ∫ Σ_c F_c dt over the window's nodes (first to last node in it), the
+/// ground-force impulse of the listed contact points in units of the contact's force scale × s (body
+/// weights × s by default): the trapezoidal rule over the nodes and the force samples between them.
+/// The running stage's toe-off and strike impulses of Eq. 8 (docs/running.md). A fixed duration.
+void contact_impulse_term(const TermContext& c) {
+  const YAML::Node p = c.parameters({"points", "components"});
+  const PhaseInfo& ph = c.phase();
+  if (!ph.contact || !ph.contact->has_forces())
+    c.fail(c.node()["phase"], fmt::format("phase '{}' has no contact forces (its contact: points)", ph.name));
+  const PhaseContact& pc = *ph.contact;
+  ocp::OcpProblem& P = c.problem();
+  if (P.duration_variable(ph.id).index >= 0)
+    c.fail(c.node()["phase"], fmt::format("phase '{}' has a free duration: the impulse needs a fixed one", ph.name));
+  const double T = P.duration_value(ph.id, VecX());
+  const std::vector<int> points = phase_contact_points(c, pc, p["points"]);
+  const std::vector<int> comps = xyz_components(c, p["components"]);
+  const std::vector<int> ks = c.nodes(ph, c.where(Where::all()));
+  if (ks.size() < 2) c.fail(c.node()["where"], "where: the impulse's window needs at least two nodes");
+  const std::vector<int> sampled = c.sampled_intervals(ph, ks);
+  const int C = static_cast<int>(pc.points.size());
+  // the time points of the window in order (a node, its interval's samples, the next node, …) and
+  // for each the forces of one point at it
+  struct At {
+    double tau;
+    int node, sample;  // sample −1: the node itself
+  };
+  std::vector<At> at;
+  for (size_t i = 0; i < ks.size(); ++i) {
+    at.push_back({P.node_tau(ph.id, ks[i]), ks[i], -1});
+    if (i + 1 < ks.size() && std::binary_search(sampled.begin(), sampled.end(), ks[i]))
+      for (int b = 0; b < pc.samples; ++b) at.push_back({pc.sample_tau[ks[i]][b], ks[i], b});
+  }
+  const int M = static_cast<int>(at.size()), m = static_cast<int>(comps.size());
+  std::vector<ocp::Input> inputs;
+  ocp::MatX A = ocp::MatX::Zero(m, 3 * M * static_cast<int>(points.size()));
+  int col = 0;
+  for (const int ci : points)
+    for (int i = 0; i < M; ++i, col += 3) {
+      const double w = 0.5 * T * ((i + 1 < M ? at[i + 1].tau : at[i].tau) - (i > 0 ? at[i - 1].tau : at[i].tau));
+      for (int r = 0; r < m; ++r) A(r, col + comps[r]) = w;
+      inputs.push_back(at[i].sample < 0 ? P.node_variable(pc.forces, at[i].node, 3 * ci, 3)
+                                        : P.node_variable(pc.forces_between, at[i].node, 3 * (at[i].sample * C + ci), 3));
+    }
+  std::vector<std::string> names;
+  for (const int r : comps) names.push_back(fmt::format("{} impulse {}", c.name(), "xyz"[r]));
+  auto impulse = std::make_shared<ocp::LinearTerm>(A, VecX::Zero(m), names);
+  P.add_cost(c.name(), std::make_shared<ocp::SumOfSquaresTerm>(impulse, VecX::Ones(m)), inputs, c.weight(), -1,
+             ph.id.index, ks.front());
+}
+
 }  // namespace
 
 void add_contact_terms(TermRegistry& registry) {
+  registry.add("contact_impulse", contact_impulse_term,
+               "weight * |integral of the listed contact points' forces over a window|^2 (the ground-force impulse)");
   registry.add("zmp_in_support", zmp_in_support_term,
                "the ZMP (Eq. 6) inside the convex hull of named points on the floor (or of a fixed polygon), pole-free form");
   registry.add("contact_friction", contact_friction_term,

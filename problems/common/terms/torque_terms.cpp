@@ -51,15 +51,21 @@ void check_given_torques(const TermContext& c, const YAML::Node& p, const VecX& 
 }
 
 /// lo ≤ τ_joints ≤ hi at every point of the term's `where` (default: all nodes) and between nodes;
-/// on a phase with contact forces or loads τ is the net τ − Σ Jᵀ F (TermContext::torque_term).
+/// on a phase with contact forces or loads τ is the net τ − Σ Jᵀ F (TermContext::torque_term), and
+/// on a phase with contact force samples the rows hold on the samples inside the window too.
 void add_torque_rows(const TermContext& c, const YAML::Node& p, const std::vector<int>& joints, const VecX& lo,
                      const VecX& hi) {
   const PhaseInfo& ph = c.phase();
   c.body_inputs(ph, 0);  // a phase without the model's state: the error before anything is built
   auto tau = c.torque_term(ph, joints);
-  for (const PhasePoint& at : c.points(ph, c.where(Where::all()), c.between_nodes(p), p["between_nodes"]))
+  const Where where = c.where(Where::all());
+  for (const PhasePoint& at : c.points(ph, where, c.between_nodes(p), p["between_nodes"]))
     c.problem().add_constraint(c.name(), tau, c.torque_inputs(ph, at, p["between_nodes"]), lo, hi, ph.id.index,
                                at.node);
+  for (const int k : c.sampled_intervals(ph, c.nodes(ph, where)))
+    for (int b = 0; b < ph.contact->samples; ++b)
+      c.problem().add_constraint(c.name() + " between nodes", tau, c.sample_torque_inputs(ph, k, b), lo, hi,
+                                 ph.id.index, k);
 }
 
 /// τ_min,j ≤ τ_j ≤ τ_max,j: the model's torque limits (joints: default the actuated joints that have
