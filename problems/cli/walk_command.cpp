@@ -77,7 +77,8 @@ std::unique_ptr<Model> load_stage_files(const WalkCommandOptions& opt, WalkReque
 }
 
 /// The stages' control points of a previous walk's DIR/summary.json (`--initial-guess DIR`), each
-/// checked against this walk's transcription of that stage (control_points × nq, finite).
+/// checked against this walk's transcription of that stage (control_points × nq, finite): the
+/// three stages', or with --stride-only the normal stage's alone.
 std::map<std::string, VecX> read_initial_guess(const std::string& dir, const Model& model, const WalkRequest& req) {
   const std::string path = (std::filesystem::path(dir) / "summary.json").string();
   nlohmann::json j;
@@ -87,9 +88,9 @@ std::map<std::string, VecX> read_initial_guess(const std::string& dir, const Mod
     throw InputError(path, 0, 0, fmt::format("--initial-guess: expected a walk's summary.json: {}", e.what()));
   }
   std::map<std::string, VecX> guess;
-  for (const auto& [name, spec] : {std::pair<std::string, const WalkingStageSpec*>{"initial", &*req.initial},
-                                   {"normal", &req.normal},
-                                   {"final", &*req.final}}) {
+  std::vector<std::pair<std::string, const WalkingStageSpec*>> stages = {{"normal", &req.normal}};
+  if (!req.stride_only) stages = {{"initial", &*req.initial}, {"normal", &req.normal}, {"final", &*req.final}};
+  for (const auto& [name, spec] : stages) {
     const nlohmann::json* cp = nullptr;
     if (j.contains("stages") && j["stages"].contains(name) && j["stages"][name].contains("control_points"))
       cp = &j["stages"][name]["control_points"];

@@ -329,6 +329,22 @@ TEST(WalkChecks, RunAndWalkRefuseEachOthersStageFilesBeforeSolving) {
   EXPECT_FALSE(fs::exists(dir / "walk"));
 }
 
+TEST(WalkChecks, TheStrideAloneTakesOnlyTheNormalStageOfAnInitialGuess) {
+  // a stride-only run's summary.json holds the normal stage alone: --stride-only reads that one
+  // (here with 2 control points instead of the stage's 48: refused, naming the normal stage)
+  TempDir dir;
+  fs::create_directories(dir.path() / "guess");
+  write_text(dir / "guess/summary.json", R"({"stages": {"normal": {"control_points": [[0], [0]]}}})");
+  WalkCommandOptions run = walk_options(fs::path(PREDYN_SOURCE_DIR) / "problems/running", dir / "run");
+  run.running = true;
+  run.stride_only = true;
+  run.initial_guess_dir = dir / "guess";
+  std::ostringstream out, err;
+  EXPECT_EQ(run_walk(run, out, err), 2);
+  EXPECT_TRUE(contains(err.str(), "stage normal has 2 control points")) << err.str();
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
 TEST(SolveChecks, ASolverOptionTheSolverRejectsLeavesNoFolderBehind) {
   TempDir dir;
   const std::string file = dir / "p.yaml";

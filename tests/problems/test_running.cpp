@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -312,4 +313,44 @@ TEST(RunningStride, SolvesWithBallisticFlightsAndIsMeasuredAgainstHealthyRunners
   const std::string text = format_running_summary(r);
   EXPECT_NE(text.find("flight"), std::string::npos);
   std::printf("%s", text.c_str());
+}
+
+TEST(RunningStride, UnderEq8sEffortAndImpulsesTheFloorCarriesTheStridesWeightAndNoNetPush) {
+  // The paper's cost: ∫ Σ (τ/limit)² dt plus the strike and toe-off impulses (weight 100). Over a
+  // periodic stride the body's momentum returns to its start, so the floor's impulse over the
+  // stride is the weight times the stride time, vertically, and zero forwards (impulse-momentum,
+  // from the forces of solution.csv's samples, an independent path from the cost's quadrature).
+#if PREDYN_UNDER_ASAN
+  GTEST_SKIP() << "three stage solves of a running stride: run in the release build only";
+#endif
+  const WalkingStageFile file = load_walking_stage_file(std::string(PREDYN_SOURCE_DIR) + "/problems/running/normal.yaml");
+  const Model& model = *file.model;
+  WalkingStageSpec spec = file.spec;
+  spec.torque_cost = TorqueCost::Effort;
+  spec.impulse_weight = 100.0;
+  solvers::SolverOptions options = file.solver;
+  options.quiet = true;
+  const SolvedStage s = solve_walking_stage(model, "normal", spec, options);
+  ASSERT_TRUE(solvers::succeeded(s.result.status)) << s.result.solver_status;
+  EXPECT_LT(s.result.iterations + s.warm_start_iterations, 457) << "the min-max's count: the smooth cost takes fewer";
+  WalkingTrajectory tr;
+  tr.model = &model;
+  tr.mode = "contact";
+  tr.speed = spec.gait.speed;
+  tr.step_length = spec.gait.step_length;
+  append_stage_samples(model, s.stage, s.result.x, 0.0, 0.0, 1, 20, spec.gait.friction, tr);
+  double fx = 0.0, fz = 0.0;
+  for (size_t i = 0; i + 1 < tr.time.size(); ++i) {
+    const double dt = tr.time[i + 1] - tr.time[i];
+    for (int c = 0; c < 8; ++c) {
+      fx += 0.5 * dt * (tr.force(i, 3 * c) + tr.force(i + 1, 3 * c));
+      fz += 0.5 * dt * (tr.force(i, 3 * c + 2) + tr.force(i + 1, 3 * c + 2));
+    }
+  }
+  const double weight_impulse = model.total_mass * std::abs(model.gravity[2]) * s.stage.duration;
+  EXPECT_NEAR(fz, weight_impulse, 0.01 * weight_impulse);
+  EXPECT_NEAR(fx, 0.0, 0.01 * weight_impulse);
+  const RunningSummary r = summarize_running(
+      tr, {1}, load_running_reference(std::string(PREDYN_SOURCE_DIR) + "/problems/data/healthy_running_spatiotemporal.csv"));
+  EXPECT_LT(r.flight_com_acceleration_error, 0.3) << "m/s^2: the flights stay ballistic";
 }
