@@ -395,14 +395,17 @@ SolvedStage solve_walking_stage(const Model& model, const std::string& name, Wal
   // Measured on the 3 m/s stride: from the kinematic motion the stride with force samples does not
   // converge in 300 iterations (the flights' ballistic rows between the nodes pull the spline one
   // way and the strikes' another), without them it takes 86; from that motion the samples' stride
-  // converges too.
+  // converges too. From a previous solution (an initial guess, balanced on its samples already)
+  // the step is skipped: measured on the 4 m/s effort stride from the 3 m/s one, with the step
+  // 47 + 316 iterations and a replay deviation of 1.17e-3 rad, without it 439 and 9.7e-4.
   struct WarmStep {
     WalkingMode mode;
     int force_points;
   };
   std::vector<WarmStep> chain;
   if (spec.initial_control_points.size() == 0) chain.push_back({WalkingMode::Kinematic, spec.force_points});
-  if (spec.gait.running() && spec.mode == WalkingMode::Contact && spec.force_points > 0)
+  if (spec.initial_control_points.size() == 0 && spec.gait.running() && spec.mode == WalkingMode::Contact &&
+      spec.force_points > 0)
     chain.push_back({WalkingMode::Contact, 0});
   auto mode_name = [](WalkingMode m) {
     return m == WalkingMode::Kinematic ? "kinematic warm start" : m == WalkingMode::Seed ? "seed mode"
