@@ -24,13 +24,13 @@ namespace {
 void solve_normal_stride(benchmark::State& state, const std::string& file_path, WalkingMode mode,
                          solvers::HessianMode hessian, int threads = 2,
                          std::optional<FootStrike> strike = std::nullopt,
-                         TorqueCost cost = TorqueCost::MinMax) {
+                         std::optional<TorqueCost> cost = std::nullopt) {
   ocp::OcpProblem::set_default_hessian_threads(threads);
   const WalkingStageFile file = load_walking_stage_file(file_path);
   WalkingStageSpec spec = file.spec;
   spec.mode = mode;
   if (strike) spec.gait.strike = *strike;
-  if (cost != TorqueCost::MinMax) spec.torque_cost = cost;
+  if (cost) spec.torque_cost = *cost;
   solvers::SolverOptions options = file.solver;
   options.quiet = true;
   options.hessian = hessian;
@@ -56,8 +56,8 @@ void BM_NormalStrideWholeBody(benchmark::State& state) {
 }
 
 /// The normal running stride (problems/running/normal.yaml: kinematic warm start, contact mode on
-/// the nodes, then with its force samples), heel or forefoot strike, with the files' min-max cost or
-/// Eq. 8's effort. Goal (docs/running.md): 10 s, 200 Ipopt iterations.
+/// the nodes, then with its force samples), heel or forefoot strike, under Eq. 8's effort or the
+/// walk's min-max. Goal (docs/running.md): 10 s, 200 Ipopt iterations.
 void BM_RunningStride(benchmark::State& state) {
   solve_normal_stride(state, PREDYN_PROBLEMS_DIR "/running/normal.yaml", WalkingMode::Contact,
                       solvers::HessianMode::Exact, 2, state.range(0) == 0 ? FootStrike::Heel : FootStrike::Forefoot,
