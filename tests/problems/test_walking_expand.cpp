@@ -156,6 +156,26 @@ TEST(ExpandedStageFile, LoadsAsAProblemFileIntoTheSameNlp) {
   }
 }
 
+TEST(ExpandedStage, TheEffortCostReplacesTheMinMaxInBothModesAndTheDirectAssemblyRefusesIt) {
+  // with torques: effort the stage has no epigraph bound and, in contact mode, its virtual joints'
+  // balance as passive_joints rows; the objective is ∫ Σ (τ/limit)² at the guess, which is positive
+  const Model model = load_model(kModel);
+  for (const WalkingMode mode : {WalkingMode::Seed, WalkingMode::Contact}) {
+    WalkingStageSpec spec = shipped_spec("normal", mode, model, true);
+    spec.torque_cost = TorqueCost::Effort;
+    const std::string doc = expand_walking_stage(model, spec, kModel);
+    EXPECT_EQ(doc.find("joint_torque_minmax"), std::string::npos);
+    EXPECT_NE(doc.find("type: joint_torque_squares"), std::string::npos);
+    EXPECT_EQ(doc.find("type: passive_joints") != std::string::npos, mode == WalkingMode::Contact);
+    WalkingStageProblem w = build_walking_stage(model, spec);
+    EXPECT_EQ(w.torque_bound.index, -1) << "no epigraph";
+    VecX x0(w.problem->num_variables());
+    w.problem->initial_guess(x0);
+    EXPECT_GT(w.problem->objective(x0), 0.0);
+    EXPECT_THROW(build_walking_stage_directly(model, spec), std::invalid_argument);
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -196,7 +216,8 @@ std::string load_error_message(const std::string& text) {
   } catch (const InputError& e) {
     return e.what();
   }
-  ADD_FAILURE() << "expected an InputError for:\n" << text;
+  ADD_FAILURE() << "expected an InputError for:\n"
+                << text;
   return "";
 }
 
@@ -210,8 +231,8 @@ const std::string kContact =
 TEST(ProblemVocabulary, GaitKeysLoadAndLayOutTheirVariables) {
   LoadedProblem lp = load_problem_from_string(
       "hessian_differences: forward\n" + body_problem(kContact, kSmoothing +
-                   "  - {name: friction, type: contact_friction, phase: stride}\n"
-                   "  - {name: max torque, type: joint_torque_minmax, phase: stride, parameters: {normalize: true, balance: true}}\n"),
+                                                                    "  - {name: friction, type: contact_friction, phase: stride}\n"
+                                                                    "  - {name: max torque, type: joint_torque_minmax, phase: stride, parameters: {normalize: true, balance: true}}\n"),
       "vocabulary.yaml");
   const PhaseContact& pc = *lp.phases.at(0).contact;
   ASSERT_EQ(pc.in_contact.size(), 11u);
@@ -246,8 +267,9 @@ TEST(ProblemVocabulary, BadGaitKeysAreInputErrors) {
                 .find("no entry for contact point 'left_heel'"),
             std::string::npos);
   EXPECT_NE(load_error_message(body_problem(kContact, kSmoothing)).find("no contact_friction term"), std::string::npos);
-  EXPECT_NE(load_error_message(body_problem(kContact, "  - {type: contact_friction, phase: stride}\n"
-                                                      "  - {type: contact_friction, phase: stride}\n"))
+  EXPECT_NE(load_error_message(body_problem(kContact,
+                                            "  - {type: contact_friction, phase: stride}\n"
+                                            "  - {type: contact_friction, phase: stride}\n"))
                 .find("already placed"),
             std::string::npos);
   EXPECT_NE(load_error_message(body_problem("", "  - {type: joint_torque_minmax, phase: stride, parameters: {lower_weights: 1}}\n"))
@@ -256,8 +278,9 @@ TEST(ProblemVocabulary, BadGaitKeysAreInputErrors) {
   EXPECT_NE(load_error_message(body_problem("", "  - {type: joint_torque_minmax, phase: stride, parameters: {normalize: true, balance: true}}\n"))
                 .find("no contact forces"),
             std::string::npos);
-  EXPECT_NE(load_error_message(body_problem("", "  - {type: zmp_in_support, phase: stride, where: start, parameters: "
-                                                "{polygon: [[0, 0], [1, 1], [2, 2]]}}\n"))
+  EXPECT_NE(load_error_message(body_problem("",
+                                            "  - {type: zmp_in_support, phase: stride, where: start, parameters: "
+                                            "{polygon: [[0, 0], [1, 1], [2, 2]]}}\n"))
                 .find("collinear"),
             std::string::npos);
 }
