@@ -997,16 +997,10 @@ void emit_max_torque(const StageSetup& s, const std::vector<int>& actuated, std:
             fmt::format("weights: {}, lower_weights: {}", list(w.up), list(w.lo)) + fused);
 }
 
-/// Effort cost (Eq. 8): ∫ Σ_j w_j τ_j² dt over the actuated joints (w_j = 1 / L_j² with
-/// normalize_torques, L_j the larger of the joint's torque limits), as the joint_torque_squares term.
-void emit_effort(const StageSetup& s, const std::vector<int>& actuated, std::string& doc) {
-  if (s.spec.normalize_torques) {
-    emit_term(doc, "effort", "joint_torque_squares", "", "normalize: true");
-    return;
-  }
-  std::string joints;
-  for (int j : actuated) joints += (joints.empty() ? "" : ", ") + s.model.joints[j].name;
-  emit_term(doc, "effort", "joint_torque_squares", "", "joints: [" + joints + "]");
+/// Effort cost (Eq. 8): ∫ Σ_j w_j τ_j² dt over the actuated joints (joint_torque_squares' default
+/// joints; w_j = 1 / L_j² with normalize_torques, L_j the larger of the joint's torque limits).
+void emit_effort(const StageSetup& s, std::string& doc) {
+  emit_term(doc, "effort", "joint_torque_squares", "", s.spec.normalize_torques ? "normalize: true" : "");
 }
 
 /// A foot's supports in the schedule: chains of contact windows, each starting where the previous
@@ -1160,7 +1154,7 @@ std::string stage_document(const StageSetup& s, const ContactSchedule& schedule,
   if (spec.mode == WalkingMode::Seed) {
     emit_zmp_rows_and_torques(s, schedule, feet, doc);
     if (effort)
-      emit_effort(s, out.actuated, doc);
+      emit_effort(s, doc);
     else
       emit_max_torque(s, out.actuated, doc, false);
   } else if (spec.mode == WalkingMode::Contact) {
@@ -1170,7 +1164,7 @@ std::string stage_document(const StageSetup& s, const ContactSchedule& schedule,
     emit_term(doc, "friction cone", "contact_friction", "", "");
     if (effort) {
       emit_term(doc, "newton-euler balance", "passive_joints", "", "");
-      emit_effort(s, out.actuated, doc);
+      emit_effort(s, doc);
       emit_impulses(s, schedule, feet, doc);
     } else {
       emit_max_torque(s, out.actuated, doc, true);

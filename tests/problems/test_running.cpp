@@ -226,15 +226,15 @@ TEST(RunningCost, TheEffortCostExpandsIntoBalanceEffortAndTheImpulsesOfEveryStri
   spec.impulse_weight = 10.0;
   spec.impulse_window = 0.05;
   const std::string doc = expand_walking_stage(model, spec, "");
-  const auto count = [&](const std::string& what) {
+  const auto count = [](const std::string& text, const std::string& what) {
     int n = 0;
-    for (size_t at = doc.find(what); at != std::string::npos; at = doc.find(what, at + 1)) ++n;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
     return n;
   };
-  EXPECT_EQ(count("type: joint_torque_minmax"), 0);
-  EXPECT_EQ(count("type: passive_joints"), 1);
-  EXPECT_EQ(count("type: joint_torque_squares"), 1);
-  EXPECT_EQ(count("type: contact_impulse"), 4);
+  EXPECT_EQ(count(doc, "type: joint_torque_minmax"), 0);
+  EXPECT_EQ(count(doc, "type: passive_joints"), 1);
+  EXPECT_EQ(count(doc, "type: joint_torque_squares"), 1);
+  EXPECT_EQ(count(doc, "type: contact_impulse"), 4);
   const double d = 0.05 / (2 * 1.1 / 3.0);  // the window in strides
   for (const std::string& term :
        {fmt::format("\"right strike impulse\", type: contact_impulse, phase: stride, where: {{window: [0, {}]}}", d),
@@ -251,11 +251,7 @@ TEST(RunningCost, TheEffortCostExpandsIntoBalanceEffortAndTheImpulsesOfEveryStri
   // four strikes (the last at the stage's end, the stride's: nothing after it here) and the four
   // toe-offs before them, but the feet standing at the start neither strike nor leave there
   const std::string initial = expand_walking_stage(model, spec, "");
-  int strikes = 0, toe_offs = 0;
-  for (size_t at = initial.find("strike impulse"); at != std::string::npos; at = initial.find("strike impulse", at + 1))
-    ++strikes;
-  for (size_t at = initial.find("toe-off impulse"); at != std::string::npos; at = initial.find("toe-off impulse", at + 1))
-    ++toe_offs;
+  const int strikes = count(initial, "strike impulse"), toe_offs = count(initial, "toe-off impulse");
   EXPECT_EQ(strikes, 3);
   EXPECT_EQ(toe_offs, 5);
 }

@@ -817,10 +817,10 @@ std::vector<int> phase_contact_points(const TermContext& c, const PhaseContact& 
     const std::string name = e.IsScalar() ? e.Scalar() : "";
     const auto it = std::find_if(pc.points.begin(), pc.points.end(), [&](const auto& q) { return q.name == name; });
     if (it == pc.points.end()) {
-      std::string known;
-      for (const auto& q : pc.points) known += (known.empty() ? "" : ", ") + q.name;
+      std::vector<std::string> known;
+      for (const auto& q : pc.points) known.push_back(q.name);
       c.fail(e, fmt::format("points: '{}' is not a contact point of phase '{}' (its points: {})", name,
-                            c.phase().name, known));
+                            c.phase().name, join_names(known)));
     }
     const int i = static_cast<int>(it - pc.points.begin());
     if (std::find(out.begin(), out.end(), i) != out.end()) c.fail(e, fmt::format("points: '{}' listed twice", name));
