@@ -223,6 +223,8 @@ nlohmann::ordered_json stage_json(const SolvedStage& s, const Model& model) {
 
 /// summary.json's verification entry: the worst values on and between the nodes and of the replay.
 nlohmann::ordered_json verification_json(const WalkVerification& v) {
+  nlohmann::ordered_json by_stage = nlohmann::ordered_json::object();
+  for (const auto& [stage, deviation] : v.replay.stage_deviation) by_stage[stage] = deviation;
   return nlohmann::ordered_json{{"max_node_violation", v.max_node_violation},
                                 {"worst_node_constraint", v.worst_node_constraint},
                                 {"max_penetration_between_nodes_m", v.max_penetration},
@@ -239,6 +241,7 @@ nlohmann::ordered_json verification_json(const WalkVerification& v) {
                                 {"max_replay_deviation_rad", v.replay.deviation},
                                 {"replay_status", v.replay.status},
                                 {"replay_worst", v.replay.worst},
+                                {"replay_deviation_by_stage_rad", by_stage},
                                 {"max_replay_force_change_n", v.replay.max_force_change},
                                 {"replay_force_change_worst", v.replay.force_change_worst},
                                 {"max_replay_unbalanced", v.replay.max_unbalanced},
@@ -366,12 +369,16 @@ void print_walk_report(std::ostream& out, const WalkCommandOptions& opt, const W
       v.max_penetration, v.max_contact_lift, v.contact_lift_worst.empty() ? "none" : v.contact_lift_worst,
       v.max_stance_slip, v.stance_slip_worst.empty() ? "none" : v.stance_slip_worst, v.max_joint_limit_violation,
       v.max_zmp_outside, v.max_junction_jump_q, v.max_junction_jump_qd);
-  if (v.replay.deviation >= 0)
+  if (v.replay.deviation >= 0) {
+    std::string by_stage;
+    for (const auto& [stage, deviation] : v.replay.stage_deviation)
+      by_stage += fmt::format("{}{} {:.2e}", by_stage.empty() ? "" : ", ", stage, deviation);
     out << fmt::format(
-        "  forward-dynamics replay: deviation {:.2e} ({}); forces within {:.1f} N of the interpolated samples ({}), "
-        "unbalanced virtual-joint force {:.2e} ({})\n",
-        v.replay.deviation, v.replay.worst, v.replay.max_force_change, v.replay.force_change_worst,
+        "  forward-dynamics replay: deviation {:.2e} ({}; by stage: {}); forces within {:.1f} N of the interpolated "
+        "samples ({}), unbalanced virtual-joint force {:.2e} ({})\n",
+        v.replay.deviation, v.replay.worst, by_stage, v.replay.max_force_change, v.replay.force_change_worst,
         v.replay.max_unbalanced, v.replay.unbalanced_worst);
+  }
   const ResidualSummary res = summarize_residuals(w.trajectory);
   out << fmt::format(
       "  residuals of solution.csv (virtual joints, {} of {} rows with forces balanced between the force samples): "

@@ -1,21 +1,20 @@
 # The final stage of running, solved by `predyn run` (docs/running.md): from the normal stride's end
 # (the right foot's strike), its right support and flight, the left foot lands a step ahead, the
-# right one beside it, and both stand still to the end of two strides.
+# right one beside it, and both stand still to the end of one and a half strides.
 name: running_final
 stage: final
 model: ../../dynamics/models/lower_body_18dof.yaml
 dynamics: contact
-duration_strides: 2          # the stage lasts two strides (4 steps' time)
-gait:                        # the normal file's gait applies to every stage, but for the heel rocker
+duration_strides: 1.5        # the stage lasts one and a half strides (3 steps' time)
+gait:                        # the normal file's gait applies to every stage
   speed: 3.0
   step_frequency: 2.75
   flight: 0.15
-  heel_rocker: 0.05          # this stage's own: one node interval of its coarser grid (docs/running.md)
 transcription:
   degree: 4
-  control_points: 80         # per joint profile
-  nodes: 41                  # contact switches (multiples of 0.05 of a stride) fall on nodes; on the stride's
-                             #   grid (81 nodes) the stage does not converge (docs/running.md)
+  control_points: 64         # per joint profile
+  nodes: 61                  # the stride's grid (0.025 of a stride, 18 ms): its heel rocker is one interval;
+                             #   on a grid twice as coarse the first heel strike fails the replay (docs/running.md)
   force_points: 1            # force samples inside each node interval
   min_normal_force: 0.03     # body weights at least, per loaded point on each sample
   friction_margin: 0.3       # the samples' friction within (1 - 0.3) mu

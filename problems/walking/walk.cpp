@@ -73,10 +73,19 @@ void state_at(const WalkingStageProblem& st, const ocp::VecX& x, double tau, int
 /// One stage of the composed motion as the replay reads it: the transcription, its solution, the
 /// forward shift of pelvis_tx and the stage's start time in the composed motion.
 struct StageSpline {
+  const std::string* name = nullptr;  ///< the solved stage's: initial, normal or final
   const WalkingStageProblem* stage = nullptr;
   const ocp::VecX* x = nullptr;
   double shift_x = 0.0, t0 = 0.0;
 };
+
+/// A replayed interval's deviation into its stage's worst (the stages listed as first met).
+void record_stage_deviation(const std::string& stage, double deviation,
+                            std::vector<std::pair<std::string, double>>& worst) {
+  auto it = std::find_if(worst.begin(), worst.end(), [&](const auto& e) { return e.first == stage; });
+  if (it == worst.end()) worst.emplace_back(stage, deviation);
+  else it->second = std::max(it->second, deviation);
+}
 
 /// Forward-dynamics replay of a contact-mode motion: from each node's state, integrate
 /// M q̈ + h = τ + Σ Jᵀ F with CVODES to the next node and compare with the optimized state there.
@@ -173,8 +182,9 @@ ReplayReport replay_node_intervals(const Model& model, const WalkingTrajectory& 
     const double dev = (sim.q.row(sim.q.rows() - 1) - tr.q.row(i1)).cwiseAbs().maxCoeff(&worst_j);
     if (dev > out.deviation) {
       out.deviation = dev;
-      out.worst = fmt::format("{} at t = {:.3f} s", model.joints[worst_j].name, t0);
+      out.worst = fmt::format("{} at t = {:.3f} s, {} stage", model.joints[worst_j].name, t0, *sp.name);
     }
+    record_stage_deviation(*sp.name, dev, out.stage_deviation);
   }
   return out;
 }
@@ -686,7 +696,7 @@ std::vector<StageSpline> compose_stages(const Model& model, const WalkRequest& r
   for (const auto& [s, shift] : sequence) {
     append_stage_samples(model, s->stage, s->result.x, shift, t, static_cast<int>(splines.size()),
                          req.samples_per_interval, g.friction, tr);
-    splines.push_back({&s->stage, &s->result.x, shift, t});
+    splines.push_back({&s->name, &s->stage, &s->result.x, shift, t});
     t += s->stage.duration;
   }
   return splines;

@@ -77,8 +77,11 @@ struct SolvedStage {
 /// virtual joints on the spline motion at every instant.
 struct ReplayReport {
   double deviation = -1.0;           ///< rad (or m), worst over the intervals; +∞ when an integration failed
-  std::string status = "ok", worst;  ///< worst: joint and interval start
-  double max_force_change = 0.0;     ///< N, largest change of a point's force from the interpolant
+  std::string status = "ok", worst;  ///< worst: joint, interval start and stage
+  /// The worst deviation of each stage (initial, normal — over its repeats —, final), in the order
+  /// the composed motion meets them.
+  std::vector<std::pair<std::string, double>> stage_deviation;
+  double max_force_change = 0.0;  ///< N, largest change of a point's force from the interpolant
   std::string force_change_worst;
   /// N or N m: the largest virtual-joint generalized force that no force inside the friction
   /// pyramids balances (0 when the motion is dynamically consistent between the nodes)

@@ -157,7 +157,8 @@ ContactSchedule running_schedule(const StageSetup& s) {
   const double f = g.push_off, hr = g.heel_rocker;
   using FC = FootContact;
   const FC strike = g.strike == FootStrike::Heel ? FC::Heel : FC::Forefoot;
-  if (g.strike == FootStrike::Heel && !(hr > 0.0 && f > 0.0 && hr + f < sigma - 1e-12))
+  const bool heel = g.strike == FootStrike::Heel || s.spec.own_strike == FootStrike::Heel;
+  if (heel && !(hr > 0.0 && f > 0.0 && hr + f < sigma - 1e-12))
     bad(fmt::format(
         "gait: running with a heel strike needs heel_rocker {} + push_off {} below the stance {} (0.5 - "
         "flight {})",
@@ -185,6 +186,8 @@ ContactSchedule running_schedule(const StageSetup& s) {
                         3 * f, 0.5 + hr));
       c.right = {{0.0, t1 + hr - f, X, FC::Flat}, {t1 + hr - f, t1 + hr, X, FC::Forefoot}};
       c.left = {{0.0, off + f, X, FC::Flat}, {off + f, off + 2 * f, X, FC::Forefoot}};
+      GaitParameters accelerating = g;  // the supports before the stride's: the stage's own strike
+      if (s.spec.own_strike) accelerating.strike = *s.spec.own_strike;
       double x = X, lift_left = off + 2 * f, lift_right = t1 + hr;
       for (int k = 1; k <= N; ++k) {
         x += s1 + (L - s1) * (k - 1) / std::max(1, N - 1);
@@ -201,7 +204,7 @@ ContactSchedule running_schedule(const StageSetup& s) {
         const double walking = 0.5 + hr, ramp = N > 2 ? (k - 1.0) / (N - 2.0) : 1.0;
         double stance = grid * std::round((walking + (sigma - walking) * ramp) / grid);
         if (std::abs(stance - 0.5) < 0.5 * grid) stance = 0.5 - grid;
-        add_running_stance(right ? c.right : c.left, g, t, stance, x);
+        add_running_stance(right ? c.right : c.left, accelerating, t, stance, x);
         (right ? lift_right : lift_left) = t + stance;
       }
       break;

@@ -154,6 +154,9 @@ struct WalkingStageSpec {
   /// which replaces the normal stride's there; 0: the stride's. The rocker is one node interval of a
   /// grid: the stride's finer grid would make the two-stride stages four times its size.
   double own_heel_rocker = 0.0;
+  /// Running, initial stage: how its strikes before the last one land (its file's `gait.strike`);
+  /// empty: as the normal stride's. The last strike is the stride's start and keeps the stride's.
+  std::optional<FootStrike> own_strike;
   /// Boundary states imposed exactly through the clamped B-spline's end control points (Eq. 7
   /// continuity between stages): initial stage — its end state; final stage — its start state.
   /// Each holds [q; q̇] (2 nq) in the stage's own frame (pelvis_tx as it will be in the stage).

@@ -135,6 +135,22 @@ TEST(RunningSchedule, TheInitialStageWalksOneStepThenRunsStepsGrowingToTheStride
   const WalkingStageProblem longer = build_walking_stage(model, spec);
   EXPECT_TRUE(longer.foot_mode[10][0] == FootContact::Flat && longer.foot_mode[10][1] == FootContact::Flat);
   EXPECT_NEAR(longer.end_x, w.end_x, 1e-12);
+
+  // its own forefoot strike: every support before the stride's lands on the forefoot and stays
+  // there; the last strike, the stride's start, keeps the stride's heel
+  spec.own_strike = FootStrike::Forefoot;
+  const WalkingStageProblem fore = build_walking_stage(model, spec);
+  const int KL = static_cast<int>(fore.foot_mode.size());
+  int heel_nodes = 0, forefoot_nodes = 0;
+  for (int k = 22; k + 1 < KL; ++k)  // after the standing feet's roll-off (the right one's ends at 1.05)
+    for (int side = 0; side < 2; ++side) {
+      heel_nodes += fore.foot_mode[k][side] == FootContact::Heel || fore.foot_mode[k][side] == FootContact::Flat;
+      forefoot_nodes += fore.foot_mode[k][side] == FootContact::Forefoot;
+    }
+  EXPECT_EQ(heel_nodes, 0);
+  EXPECT_GT(forefoot_nodes, 20);
+  EXPECT_EQ(fore.foot_mode[KL - 1][0], FootContact::Heel) << "the stride's heel strike ends the stage";
+  EXPECT_NEAR(fore.end_x, w.end_x, 1e-12);
 }
 
 TEST(RunningSchedule, TheFinalStageStopsWithBothFeetAStepAhead) {
@@ -193,12 +209,17 @@ TEST(RunningFiles, TheShippedStagesReadAndRunningKeysAreChecked) {
   // the two-stride stages' own heel rocker: one interval of their grid
   EXPECT_NEAR(initial.spec.own_heel_rocker, initial.spec.duration_strides / (initial.spec.nodes - 1), 1e-12);
   EXPECT_EQ(n.spec.own_heel_rocker, 0.0);
+  // the initial stage accelerates on its forefoot; the stride and the final stage land on the heel
+  EXPECT_EQ(initial.spec.own_strike, FootStrike::Forefoot);
+  EXPECT_FALSE(n.spec.own_strike.has_value());
+  EXPECT_EQ(n.spec.gait.strike, FootStrike::Heel);
   expect_rejected("normal", "  flight: 0.15", "  flight: 0.15\n  double_support: 0.1", "double_support");
   expect_rejected("normal", "  flight: 0.15", "  flight: 0.6", "flight");
   expect_rejected("normal", "  strike: heel", "  strike: toe", "strike");
   expect_rejected("normal", "  step_frequency:", "  step_length: 1.1\n  step_frequency:", "step_frequency");
   expect_rejected("normal", "dynamics: contact", "dynamics: contact\nduration_strides: 2", "duration_strides");
   expect_rejected("initial", "duration_strides: 2", "duration_strides: 9", "duration_strides");
+  expect_rejected("final", "  flight: 0.15", "  flight: 0.15\n  strike: forefoot", "strike");
   // the whole-body stages: every joint of whole_body_55dof moves (the arms swing freely), under
   // Eq. 8's effort, in which the arms' torques count as the legs' do
   for (const char* stage : {"initial", "normal", "final"}) {

@@ -675,4 +675,22 @@ TEST(Walk, EveryRowOfTheSolutionSatisfiesTheEquationsOfMotionWithTheForcesItHold
   EXPECT_NEAR(r.moment_guideline, 0.01 * r.com_height * r.peak_external_force, 1e-12);
   std::printf("[walk residuals] force max %.3g N median %.3g, moment max %.3g N m median %.3g; guideline %.3g N, %.3g N m\n",
               r.force_max, r.force_median, r.moment_max, r.moment_median, r.force_guideline, r.moment_guideline);
+  // the replay's worst deviation of each stage the walk is made of, in its order (1.3 m: the
+  // initial stage and the final one, no stride between): the walk's worst is the largest of them,
+  // and its place names the stage
+  const auto& by_stage = w.verification.replay.stage_deviation;
+  ASSERT_EQ(w.normal_repeats, 0);
+  ASSERT_EQ(by_stage.size(), 2u);
+  EXPECT_EQ(by_stage[0].first, "initial");
+  EXPECT_EQ(by_stage[1].first, "final");
+  double worst = 0.0;
+  for (const auto& [stage, deviation] : by_stage) {
+    EXPECT_GT(deviation, 0.0) << stage;
+    worst = std::max(worst, deviation);
+  }
+  EXPECT_EQ(worst, w.verification.replay.deviation);
+  const std::string worst_stage = std::max_element(by_stage.begin(), by_stage.end(), [](const auto& a, const auto& b) {
+                                    return a.second < b.second;
+                                  })->first;
+  EXPECT_NE(w.verification.replay.worst.find(worst_stage + " stage"), std::string::npos) << w.verification.replay.worst;
 }
