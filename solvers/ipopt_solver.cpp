@@ -310,6 +310,14 @@ class IpoptAdapter final : public Adapter {
     // enough for the delayed pivots seen here (same iterates), and if MUMPS ever runs short
     // (INFO(1) = -8/-9) Ipopt doubles the percentage and refactorizes.
     list.SetIntegerValueIfUnset("mumps_mem_percent", 100);
+    // Ipopt relaxes every bound by bound_relax_factor (1e-8 relative, at least 1e-8) while it
+    // iterates, and by default projects its final point back onto the original bounds. That
+    // projection moves variables the convergence test never saw: a ground force in body weights
+    // at its lower bound moves by up to 1e-8 BW, and the balance rows it enters, in newtons, move by
+    // ~7e-6 (measured on the running initial stage: 8.1e-6 N after Solve_Succeeded, 8.2e-7 without
+    // the projection). The point Ipopt tested is the one returned; its bounds hold to the same 1e-8
+    // that every iterate's did.
+    list.SetStringValueIfUnset("honor_original_bounds", "no");
   }
 
   void run(ocp::Nlp& problem, const ProblemData& data, SolveResult& result) override {

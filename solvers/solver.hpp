@@ -81,8 +81,8 @@ struct SolveResult {
 /// NumericalError when an evaluation throws (NLopt also on a non-finite value; Ipopt backtracks
 /// from those itself). max_violation and worst_constraint* are always computed at the returned x.
 /// NLopt's "converged" codes count as Success only if that x is feasible to
-/// max(1e-6, tolerance)·(1 + |bound|); Ipopt's relaxed bounds (bound_relax_factor) may leave
-/// violations of ~1e-8·(1 + |bound|).
+/// max(1e-6, tolerance)·(1 + |bound|); Ipopt returns the point its convergence test saw, within
+/// its relaxed bounds (bound_relax_factor): variable bounds may be off by ~1e-8·(1 + |bound|).
 SolveResult solve(ocp::Nlp& problem, const SolverOptions& options);
 
 /// Throws std::invalid_argument exactly where solve() would for these options (an unknown solver, a

@@ -591,10 +591,11 @@ TEST(SolverIpopt, LargeSparseQpWithActiveBoundsSolvesWithMumps) {
   // where the bound x ≥ −0.75 is active.
   const ocp::VecX stationarity = r.x - p.a() + p.A().transpose() * r.constraint_multipliers + r.bound_multipliers;
   EXPECT_LT(stationarity.lpNorm<Eigen::Infinity>(), 1e-6);
-  // Ipopt iterates on bounds relaxed by 1e-8·max(1,|b|) and projects x back onto the original ones
-  // at the end (honor_original_bounds), which moves A x by a few 1e-8.
+  // Ipopt iterates on bounds relaxed by 1e-8·max(1,|b|) and returns the point its convergence test
+  // saw (not projected back onto the original bounds): the bounds hold to that relaxation, A x = b
+  // to the tolerance.
   EXPECT_LT((p.A() * r.x - p.b()).lpNorm<Eigen::Infinity>(), 1e-7);
-  EXPECT_GE(r.x.minCoeff(), -0.75);
+  EXPECT_GE(r.x.minCoeff(), -0.75 - 1e-8);
   EXPECT_LT((r.bound_multipliers.array() * (r.x.array() + 0.75)).abs().maxCoeff(), 1e-6) << "complementarity";
   const long active = (r.x.array() < -0.75 + 1e-6).count();
   EXPECT_GT(active, k / 10);
