@@ -186,7 +186,8 @@ std::vector<std::string> walk_failures(const WalkResult& w, WalkingMode mode) {
   };
   check(v.max_node_violation, lim.node_violation, "constraint violation at the nodes");
   check(v.max_penetration, lim.penetration, fmt::format("ground penetration between nodes (m; {})", v.penetration_worst));
-  check(v.max_joint_limit_violation, lim.joint_limits, "joint-limit violation between nodes");
+  check(v.max_joint_limit_violation, lim.joint_limits,
+        fmt::format("joint-limit violation between nodes (rad or m; {})", v.joint_limit_worst));
   if (mode == WalkingMode::Seed) check(v.max_zmp_outside, lim.zmp_outside, fmt::format("ZMP outside the support (m; {})", v.zmp_worst));
   check(std::max(v.max_junction_jump_q, v.max_junction_jump_qd), lim.junction, "stage junction jump");
   if (mode == WalkingMode::Contact) {
@@ -234,6 +235,7 @@ nlohmann::ordered_json verification_json(const WalkVerification& v) {
                                 {"max_contact_lift_m", v.max_contact_lift},
                                 {"contact_lift_worst", v.contact_lift_worst},
                                 {"max_joint_limit_violation", v.max_joint_limit_violation},
+                                {"joint_limit_worst", v.joint_limit_worst},
                                 {"max_zmp_outside_support_m", v.max_zmp_outside},
                                 {"zmp_worst", v.zmp_worst},
                                 {"max_junction_jump_q", v.max_junction_jump_q},
@@ -365,10 +367,11 @@ void print_walk_report(std::ostream& out, const WalkCommandOptions& opt, const W
         s.result.wall_time, s.result.max_violation, s.warm_start_iterations, s.warm_start_seconds);
   out << fmt::format(
       "  between nodes: penetration {:.2e} m, contact points lift {:.2e} m ({}) and slip {:.2e} m ({}), joint limits "
-      "{:.2e}, ZMP outside {:.2e} m; junction jumps q {:.1e} qd {:.1e}\n",
+      "{:.2e}{}, ZMP outside {:.2e} m; junction jumps q {:.1e} qd {:.1e}\n",
       v.max_penetration, v.max_contact_lift, v.contact_lift_worst.empty() ? "none" : v.contact_lift_worst,
       v.max_stance_slip, v.stance_slip_worst.empty() ? "none" : v.stance_slip_worst, v.max_joint_limit_violation,
-      v.max_zmp_outside, v.max_junction_jump_q, v.max_junction_jump_qd);
+      v.joint_limit_worst.empty() ? "" : " (" + v.joint_limit_worst + ")", v.max_zmp_outside, v.max_junction_jump_q,
+      v.max_junction_jump_qd);
   if (v.replay.deviation >= 0) {
     std::string by_stage;
     for (const auto& [stage, deviation] : v.replay.stage_deviation)

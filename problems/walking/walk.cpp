@@ -711,11 +711,11 @@ void record_worst(double value, double& worst, std::string& where, const std::st
 }
 
 /// The joint limits (Eq. 2) of the actuated joints at one sample between the nodes.
-void check_joint_limits(const Model& model, const VecX& q, WalkVerification& v) {
+void check_joint_limits(const Model& model, const VecX& q, double t, WalkVerification& v) {
   for (int j = 0; j < model.nq; ++j) {
     const Joint& jt = model.joints[j];
     if (!jt.actuated) continue;
-    v.max_joint_limit_violation = std::max({v.max_joint_limit_violation, jt.q_min - q[j], q[j] - jt.q_max});
+    record_worst(std::max(jt.q_min - q[j], q[j] - jt.q_max), v.max_joint_limit_violation, v.joint_limit_worst, jt.name, t);
   }
 }
 
@@ -780,7 +780,7 @@ void check_samples(const Model& model, const WalkingTrajectory& tr, WalkingMode 
   for (int i = 0; i < S; ++i) {
     const VecX q = tr.q.row(i).transpose();
     forward_kinematics(model, d, q);
-    check_joint_limits(model, q, v);
+    check_joint_limits(model, q, tr.time[i], v);
     const std::vector<Eigen::Vector2d> support = check_contact_points(model, tr, i, d, anchors, v);
     if (mode == WalkingMode::Seed && support.size() >= 3) check_zmp(model, tr, i, q, support, d, v);
   }

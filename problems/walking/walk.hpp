@@ -100,6 +100,7 @@ struct WalkVerification {
   double max_contact_lift = 0.0;                                 ///< m, highest a scheduled contact point rises off the floor
   std::string contact_lift_worst;                                ///< that point and when
   double max_joint_limit_violation = 0.0;                        ///< rad or m
+  std::string joint_limit_worst;                                 ///< that joint and when
   double max_zmp_outside = 0.0;                                  ///< m, distance of the ZMP outside the support polygon (seed mode)
   std::string zmp_worst;                                         ///< when, where, and the vertical ground force there
   double max_junction_jump_q = 0.0, max_junction_jump_qd = 0.0;  ///< stage junctions

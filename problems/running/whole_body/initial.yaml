@@ -20,10 +20,10 @@ gait:                        # the normal file's gait applies to every stage, bu
                              #   first strikes (a walking step's stance: 0.5 + heel_rocker)
 transcription:
   degree: 4
-  control_points: 60         # per joint profile; with more the spline swings between the nodes and samples
+  control_points: 64         # per joint profile; with more the spline swings between the nodes and samples
   nodes: 51                  # contact switches (multiples of 0.05 of a stride) fall on nodes; on the stride's
                              #   grid (101 nodes) the stage does not converge (docs/running.md)
-  force_points: 1            # force samples inside each node interval
+  force_points: 2            # force samples inside each node interval: with one, the replay deviates 3 times more
   min_normal_force: 0.03     # body weights at least, per loaded point on each sample
   friction_margin: 0.3       # the samples' friction within (1 - 0.3) mu
 cost:
