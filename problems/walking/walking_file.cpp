@@ -235,16 +235,16 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
   read_dynamics_mode(r, root, s);
   read_upper_body(r, root, mn, f);
   if (const YAML::Node g = root["gait"]; YamlReader::present(g)) read_gait(r, g, s);
-  if (s.stage != WalkingStage::Normal && s.gait.running() && YamlReader::present(root["gait"]) &&
-      YamlReader::present(root["gait"]["heel_rocker"]))
-    s.own_heel_rocker = s.gait.heel_rocker;
-  if (s.stage != WalkingStage::Normal && s.gait.running() && YamlReader::present(root["gait"]) &&
-      YamlReader::present(root["gait"]["strike"])) {
-    if (s.stage == WalkingStage::Final)
-      r.fail(root["gait"]["strike"],
-             "strike: the final stage lands as the normal stride does (its first support is the stride's); "
-             "give it in the normal or initial stage's file");
-    s.own_strike = s.gait.strike;
+  // a running initial or final stage's own gait keys (the normal stage's gait applies otherwise)
+  if (const YAML::Node g = root["gait"]; s.stage != WalkingStage::Normal && s.gait.running() && YamlReader::present(g)) {
+    if (YamlReader::present(g["heel_rocker"])) s.own_heel_rocker = s.gait.heel_rocker;
+    if (YamlReader::present(g["strike"])) {
+      if (s.stage == WalkingStage::Final)
+        r.fail(g["strike"],
+               "strike: the final stage lands as the normal stride does (its first support is the stride's); "
+               "give it in the normal or initial stage's file");
+      s.own_strike = s.gait.strike;
+    }
   }
   if (const YAML::Node u = root["duration_strides"]; YamlReader::present(u)) {
     s.duration_strides = r.number_in(u, "duration_strides", 1.0, 4.0, " strides");
