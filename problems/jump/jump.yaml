@@ -165,3 +165,7 @@ solver:
   name: ipopt
   tolerance: 1.0e-6
   max_iterations: 3000
+  # Ipopt's constraint multipliers start at zero instead of its least-squares estimate: 206
+  # iterations (47 s) to the same jump (apex 3 mm higher), against 597 (188 s), measured one after
+  # the other (docs/jump.md); from standing still it still finds the hop that barely leaves the floor.
+  options: {constr_mult_init_max: 0}

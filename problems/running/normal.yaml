@@ -34,3 +34,9 @@ solver:
   hessian: exact
   tolerance: 1.0e-6
   max_iterations: 1500
+  # Ipopt's constraint multipliers start at zero instead of its least-squares estimate, so the
+  # first iterations' Hessian is the cost's and not the dynamics' curvature weighted by large
+  # multipliers. Measured on the four strides of bench_walking (heel / forefoot, min-max / effort):
+  # 390 / 311 / 229 / 298 iterations in 27.6 / 21.2 / 16.5 / 19.4 s, against 457 / 456 / 284 / 323
+  # in 45.7 / 55.3 / 39.8 / 46.4 s (docs/running.md).
+  options: {constr_mult_init_max: 0}

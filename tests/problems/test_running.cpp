@@ -349,7 +349,7 @@ TEST(RunningStride, UnderEq8sEffortAndImpulsesTheFloorCarriesTheStridesWeightAnd
   options.quiet = true;
   const SolvedStage s = solve_walking_stage(model, "normal", spec, options);
   ASSERT_TRUE(solvers::succeeded(s.result.status)) << s.result.solver_status;
-  EXPECT_LT(s.result.iterations + s.warm_start_iterations, 457) << "the min-max's count: the smooth cost takes fewer";
+  EXPECT_LT(s.result.iterations + s.warm_start_iterations, 390) << "the min-max's count: the smooth cost takes fewer";
   WalkingTrajectory tr;
   tr.model = &model;
   tr.mode = "contact";
