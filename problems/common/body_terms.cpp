@@ -175,13 +175,24 @@ void ZmpMomentsTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) 
 }
 
 ContactTorqueTerm::ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows,
-                                     double force_scale, std::vector<PassiveJointTorque> passive)
-    : model_(model), contacts_(std::move(contacts)), rows_(std::move(rows)), scale_(force_scale), passive_(std::move(passive)), data_(model), pj_(model.nq) {
+                                     double force_scale, std::vector<PassiveJointTorque> passive, std::vector<Load> loads)
+    : model_(model),
+      contacts_(std::move(contacts)),
+      rows_(std::move(rows)),
+      scale_(force_scale),
+      passive_(std::move(passive)),
+      loads_(std::move(loads)),
+      data_(model),
+      pj_(model.nq) {
   for (int r : rows_)
     if (r < 0 || r >= model.nq) throw std::invalid_argument(fmt::format("contact torque term: row {} out of range", r));
   for (const Contact& c : contacts_)
     if (c.joint < 0 || c.joint >= model.nq)
       throw std::invalid_argument(fmt::format("contact torque term: contact joint {} out of range", c.joint));
+  for (const Load& l : loads_)
+    if (l.joint < 0 || l.joint >= model.nq || !(l.mass >= 0.0) || !l.force.allFinite())
+      throw std::invalid_argument(
+          fmt::format("contact torque term: load at joint {} with mass {} invalid", l.joint, l.mass));
   passive_of_output_ = passive_rows(model, rows_, passive_);
   q_ = qd_ = qdd_ = ext_ = VecX::Zero(model.nq);
   dext_ = MatX::Zero(model.nq, model.nq);
@@ -194,14 +205,29 @@ void ContactTorqueTerm::unpack(ocp::ConstVec in) {
   qdd_ = in.segment(2 * n, n);
 }
 
+Vec3 ContactTorqueTerm::load_force(const Load& l) const {
+  if (l.mass <= 0.0) return l.force;
+  const Vec3 acc = point_state(data_, l.joint, l.local).acceleration;
+  return l.mass * (model_.gravity.head<3>() - acc);  // weight and d'Alembert force of a point mass
+}
+
+void ContactTorqueTerm::add_external_forces(ocp::ConstVec in, bool derivative) {
+  const int n = model_.nq;
+  ext_.setZero();
+  if (derivative) dext_.setZero();
+  auto add = [&](int joint, const Vec3& local, const Vec3& F) {
+    add_external_force(model_, data_, joint, local, F, Vec3::Zero(), ext_);
+    if (derivative) add_external_force_derivative(model_, data_, joint, local, F, Vec3::Zero(), dext_);
+  };
+  for (size_t c = 0; c < contacts_.size(); ++c)
+    add(contacts_[c].joint, contacts_[c].local, scale_ * in.segment<3>(3 * n + 3 * c));
+  for (const Load& l : loads_) add(l.joint, l.local, load_force(l));
+}
+
 void ContactTorqueTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
   unpack(in);
-  const int n = model_.nq;
-  const VecX& tau = inverse_dynamics(model_, data_, q_, qd_, qdd_);
-  ext_.setZero();
-  for (size_t c = 0; c < contacts_.size(); ++c)
-    add_external_force(model_, data_, contacts_[c].joint, contacts_[c].local, scale_ * in.segment<3>(3 * n + 3 * c),
-                       Vec3::Zero(), ext_);
+  const VecX& tau = inverse_dynamics(model_, data_, q_, qd_, qdd_);  // and the motion pass the loads use
+  add_external_forces(in, false);
   for (size_t r = 0; r < rows_.size(); ++r) {
     const int j = rows_[r], l = passive_of_output_[r];
     out[r] = tau[j] - ext_[j] - (l >= 0 ? passive_[l].value(q_[j], qd_[j]) : 0.0);
@@ -212,13 +238,7 @@ void ContactTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat 
   unpack(in);
   const int n = model_.nq;
   inverse_dynamics_derivatives(model_, data_, q_, qd_, qdd_);
-  ext_.setZero();
-  dext_.setZero();
-  for (size_t c = 0; c < contacts_.size(); ++c) {
-    const Vec3 F = scale_ * in.segment<3>(3 * n + 3 * c);
-    add_external_force(model_, data_, contacts_[c].joint, contacts_[c].local, F, Vec3::Zero(), ext_);
-    add_external_force_derivative(model_, data_, contacts_[c].joint, contacts_[c].local, F, Vec3::Zero(), dext_);
-  }
+  add_external_forces(in, true);
   for (size_t r = 0; r < rows_.size(); ++r) {
     const int j = rows_[r];
     out[r] = data_.tau[j] - ext_[j];
@@ -231,7 +251,20 @@ void ContactTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat 
       J(r, n + j) -= passive_[l].d_velocity();
     }
   }
-  // ∂r/∂F_c = −(J_c)ᵀ rows: J_c = ∂x_c/∂q
+  // a point mass: −J_lᵀ ∂F/∂(q, q̇, q̈) = m J_lᵀ ∂ẍ_p/∂(q, q̇, q̈), with ∂ẍ/∂q̈ = ∂x/∂q (points.hpp)
+  for (const Load& l : loads_) {
+    if (l.mass <= 0.0) continue;
+    point_jacobians(model_, data_, l.joint, l.local, pj_, true);
+    for (size_t r = 0; r < rows_.size(); ++r) {
+      const int j = rows_[r];
+      for (int k = 0; k < n; ++k) {
+        J(r, k) += l.mass * pj_.pos_q.col(j).dot(pj_.acc_q.col(k));
+        J(r, n + k) += l.mass * pj_.pos_q.col(j).dot(pj_.acc_qd.col(k));
+        J(r, 2 * n + k) += l.mass * pj_.pos_q.col(j).dot(pj_.pos_q.col(k));
+      }
+    }
+  }
+  // ∂r/∂F_c = −s J_cᵀ rows: J_c = ∂x_c/∂q
   for (size_t c = 0; c < contacts_.size(); ++c) {
     point_jacobians(model_, data_, contacts_[c].joint, contacts_[c].local, pj_, false);
     for (size_t r = 0; r < rows_.size(); ++r)
@@ -248,6 +281,11 @@ ocp::Pattern ContactTorqueTerm::pattern() const {
       for (int k = 0; k < n; ++k) p(r, b * n + k) = model_.path(j, k) != 0;
     for (size_t c = 0; c < contacts_.size(); ++c)
       if (model_.is_ancestor_or_self(j, contacts_[c].joint)) p.block(r, 3 * n + 3 * c, 1, 3).setConstant(true);
+    // a load's force reaches the joints above its point; a point mass's through its q, q̇ and q̈
+    for (const Load& l : loads_)
+      if (model_.is_ancestor_or_self(j, l.joint))
+        for (int k = l.joint; k >= 0; k = model_.joints[k].parent)
+          for (int b = 0; b < (l.mass > 0.0 ? 3 : 1); ++b) p(r, b * n + k) = true;
   }
   return p;
 }

@@ -114,21 +114,32 @@ class ZmpMomentsTerm final : public ocp::Term {
   VecX q_, qd_, qdd_;
 };
 
-/// Generalized force balance with contact forces: r = τ(q, q̇, q̈) − Σ_c J_cᵀ F_c for the selected
-/// joints, inputs [q; q̇; q̈; F_1; …; F_C] (F_c the world-frame force at contact point c). For the
-/// unactuated (virtual) joints r = 0 is Newton–Euler consistency of the whole body; for the actuated
-/// joints r is the joint torque the muscles must produce (minus the passive torques, if any:
-/// passive_torque.hpp).
+/// Generalized force balance with contact forces and carried loads:
+///   r_j = τ_j(q, q̇, q̈) − Σ_c J_cᵀ (s F_c) − Σ_l J_lᵀ F_l − τ_p,j(q_j, q̇_j)
+/// for the selected joints, inputs [q; q̇; q̈; F_1; …; F_C] (F_c the world-frame force at contact
+/// point c, scaled by s). For the unactuated (virtual) joints r = 0 is Newton–Euler consistency of
+/// the whole body; for the actuated joints r is the joint torque the muscles must produce, less
+/// the passive torques τ_p if any (passive_torque.hpp). A load of mass m at point p pulls with
+/// F_l = m (g − ẍ_p), its weight and its inertia (a point mass rigidly held); a force load is
+/// constant. ∂/∂q of a load's part is ∂(J_lᵀ F)/∂q at fixed F (add_external_force_derivative)
+/// plus J_lᵀ ∂F/∂q = −m J_lᵀ ∂ẍ_p/∂q, and likewise in q̇ and q̈.
 class ContactTorqueTerm final : public ocp::Term {
  public:
   struct Contact {
     int joint;
     Vec3 local;
   };
+  /// A carried load at a body point: a point mass (mass > 0) or a constant world-frame force.
+  struct Load {
+    int joint;
+    Vec3 local;
+    double mass = 0.0;
+    Vec3 force = Vec3::Zero();
+  };
   /// `force_scale` multiplies the force inputs (e.g. body weight, so that the NLP's force variables
   /// are of order one like the joint angles — much better conditioned for the solver).
   ContactTorqueTerm(const Model& model, std::vector<Contact> contacts, std::vector<int> rows, double force_scale = 1.0,
-                    std::vector<PassiveJointTorque> passive = {});
+                    std::vector<PassiveJointTorque> passive = {}, std::vector<Load> loads = {});
   std::string type() const override { return "contact_torque"; }
   std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<ContactTorqueTerm>(*this); }
   int num_inputs() const override { return 3 * model_.nq + 3 * static_cast<int>(contacts_.size()); }
@@ -137,15 +148,21 @@ class ContactTorqueTerm final : public ocp::Term {
   void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
   ocp::Pattern pattern() const override;
   std::string output_name(int r) const override;
-  std::vector<bool> linear_inputs() const override;  ///< q̈, the forces, root translations' q, q̇
+  /// q̈, the forces, the root translations' q, q̇ (a load's F is linear in q̈, and ẍ_p and J_p do
+  /// not depend on the root translations)
+  std::vector<bool> linear_inputs() const override;
 
  private:
   void unpack(ocp::ConstVec in);
+  Vec3 load_force(const Load& l) const;  ///< after the motion pass
+  /// ext_ = Σ_c J_cᵀ (s F_c) + Σ_l J_lᵀ F_l, and with `derivative` dext_ = its ∂/∂q at fixed forces
+  void add_external_forces(ocp::ConstVec in, bool derivative);
   const Model& model_;
   std::vector<Contact> contacts_;
   std::vector<int> rows_;
   double scale_;
   std::vector<PassiveJointTorque> passive_;
+  std::vector<Load> loads_;
   std::vector<int> passive_of_output_;  ///< index into passive_ or −1
   Data data_;
   VecX q_, qd_, qdd_, ext_;

@@ -703,7 +703,6 @@ void joint_torque_minmax_term(const TermContext& c) {
     if (!contact || !contact->has_forces())
       c.fail(p["balance"], fmt::format("balance: phase '{}' has no contact forces to balance the passive joints with",
                                        ph.name));
-    if (!contact->loads.empty()) c.fail(p["balance"], "balance: not with loads (give passive_joints instead)");
     std::vector<int> rows;
     for (int j = 0; j < model.nq; ++j)
       if (!model.joints[j].actuated) rows.push_back(j);
@@ -713,9 +712,8 @@ void joint_torque_minmax_term(const TermContext& c) {
       if (!model.joints[j].actuated)
         c.fail(p["joints"], fmt::format("balance: joint '{}' is passive, balanced rather than in the min-max", model.joints[j].name));
     rows.insert(rows.end(), joints.begin(), joints.end());
-    std::vector<ContactTorqueTerm::Contact> cs;
-    for (const auto& pt : contact->points) cs.push_back({pt.joint, pt.local});
-    tau = std::make_shared<ContactTorqueTerm>(model, cs, rows, contact->force_scale, contact->passive);
+    tau = std::make_shared<ContactTorqueTerm>(model, torque_contacts(*contact), rows, contact->force_scale,
+                                              contact->passive, torque_loads(*contact));
     // the verification checks the balance between the nodes as it checks passive_joints'
     rows.resize(balanced.size());
     c.attach(std::make_shared<const TorqueConstraintSet>(TorqueConstraintSet{ph.id.index, rows, {}, {}}));

@@ -140,7 +140,7 @@ class TermContext {
   std::vector<ocp::Input> body_inputs(const PhaseInfo& phase, const PhasePoint& point) const;
   /// The generalized force the actuators supply at `joints` on `phase`: τ(q, q̇, q̈) of Eq. 1
   /// (JointTorqueTerm) or, where the phase has contact forces or loads (PhaseInfo::contact), the net
-  /// τ − Σ_c J_cᵀ F_c − Σ_l J_lᵀ F_l (ContactTorqueTerm, LoadedJointTorqueTerm). Every torque term
+  /// τ − Σ_c J_cᵀ F_c − Σ_l J_lᵀ F_l (ContactTorqueTerm, with the phase's passive torques). Every torque term
   /// builds its rows on this, with torque_inputs().
   std::shared_ptr<ocp::Term> torque_term(const PhaseInfo& phase, const std::vector<int>& joints) const;
   /// The inputs of torque_term() at a point: [q; q̇; q̈] and, with contact forces, the node's forces.

@@ -199,11 +199,11 @@ TEST(ContactForces, StandingStillTheForcesCarryTheWeightAndTheirCentreOfPressure
   EXPECT_LT(r.objective, 1e-6 * alone) << "τ alone would cost " << alone << ": the torque terms ignore the forces";
 }
 
-TEST(ContactForces, EveryTorqueTermOfAContactPhaseBoundsTheNetTorques) {
-  // standing still, the floor can take the whole weight off the joints: with τ − Σ Jᵀ F the
-  // min-max of the actuated torques goes to zero and |τ_net| <= 0.1 N m at the ankles is feasible, while τ alone
-  // (a body hung by its pelvis: the feet hang from the ankles) needs 0.63 N m there
-  const std::string text = "model: " + kLowerBody + R"(
+namespace {
+/// lower_body_18dof standing still for 0.5 s on both feet (four contact points), then `rest`
+/// (more phase keys and the terms).
+std::string standing_still(const std::string& rest) {
+  return "model: " + kLowerBody + R"(
 phases:
   - name: stand
     duration: 0.5
@@ -211,11 +211,19 @@ phases:
     parametrization: {type: bspline, degree: 1, control_points: 2, nodes: 3}
     bounds: {q: {lower: 0, upper: 0}}
     contact: {points: [right_heel, right_toe, left_heel, left_toe]}
-terms:
+)" + rest;
+}
+}  // namespace
+
+TEST(ContactForces, EveryTorqueTermOfAContactPhaseBoundsTheNetTorques) {
+  // standing still, the floor can take the whole weight off the joints: with τ − Σ Jᵀ F the
+  // min-max of the actuated torques goes to zero and |τ_net| <= 0.1 N m at the ankles is feasible, while τ alone
+  // (a body hung by its pelvis: the feet hang from the ankles) needs 0.63 N m there
+  const std::string text = standing_still(R"(terms:
   - {name: balance, type: passive_joints, phase: stand}
   - {type: joint_torque_bounds, phase: stand, parameters: {joints: [right_ankle_dorsiflexion, left_ankle_dorsiflexion], lower: -0.1, upper: 0.1}}
   - {type: joint_torque_minmax, phase: stand}
-)";
+)");
   LoadedProblem lp = load_problem_from_string(text, "stand_minmax.yaml");
   const solvers::SolveResult r = solve(lp);
   ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
@@ -292,40 +300,93 @@ TEST(ContactForces, ALoadAtTheTipOfAHorizontalArmNeedsItsWeightTimesItsLeverArm)
   const Model model = load_model(kModels + "planar_arm_2link.yaml");
   const NamedPoint& tip = model.points[model.point_index("tip")];
   const double load = 5.0;
-  LoadedJointTorqueTerm term(model, {}, {{{"tip", tip.joint, tip.position}, load, Vec3::Zero()}}, {0, 1});
+  ContactTorqueTerm term(model, {}, {0, 1}, 1.0, {}, {{tip.joint, tip.position, load, Vec3::Zero()}});
   VecX out(2);
   term.evaluate(VecX::Zero(6), out);
   EXPECT_NEAR(out[0], 30.4110 + load * kG * 1.8, 1e-3);
   EXPECT_NEAR(out[1], 5.8860 + load * kG * 0.8, 1e-3);
   // the same load as a force: the same torques at rest
-  LoadedJointTorqueTerm as_force(model, {}, {{{"tip", tip.joint, tip.position}, 0.0, Vec3(0, 0, -load * kG)}}, {0, 1});
+  ContactTorqueTerm as_force(model, {}, {0, 1}, 1.0, {}, {{tip.joint, tip.position, 0.0, Vec3(0, 0, -load * kG)}});
   VecX out_f(2);
   as_force.evaluate(VecX::Zero(6), out_f);
   EXPECT_NEAR(out_f[0], out[0], 1e-9);
   EXPECT_NEAR(out_f[1], out[1], 1e-9);
 }
 
-TEST(ContactForces, WithoutLoadsTheLoadedTermAgreesWithContactTorqueTerm) {
-  // two code paths for τ − Σ Jᵀ F: LoadedJointTorqueTerm (no loads) and ContactTorqueTerm
+TEST(ContactForces, APhasesPassiveTorquesActWithItsLoadsToo) {
+  // net_torque_term on a phase with a carried load and a passive law (a garment's) subtracts the
+  // law on its joint and nothing elsewhere
   const Model model = load_model(kLowerBody);
-  std::vector<PhaseContact::Point> pts;
-  std::vector<ContactTorqueTerm::Contact> cs;
-  for (const char* name : {"right_heel", "left_toe"}) {
-    const NamedPoint& p = model.points[model.point_index(name)];
-    pts.push_back({name, p.joint, p.position});
-    cs.push_back({p.joint, p.position});
-  }
+  const int knee = model.joint_index("right_knee_flexion");
+  const NamedPoint& toe = model.points[model.point_index("right_toe")];
+  PhaseContact pc;
+  pc.loads = {{{"right_toe", toe.joint, toe.position}, 4.0, Vec3::Zero()}};
+  pc.passive = {{knee, "right_knee_flexion", 0.1, {0.5, -3.0, 1.5}, 0.7}};
   std::vector<int> rows(model.nq);
   for (int j = 0; j < model.nq; ++j) rows[j] = j;
-  LoadedJointTorqueTerm a(model, pts, {}, rows, 700.0);
-  ContactTorqueTerm b(model, cs, rows, 700.0);
-  std::mt19937 rng(7);
+  const auto with = net_torque_term(model, &pc, rows);
+  ContactTorqueTerm without(model, {}, rows, pc.force_scale, {}, torque_loads(pc));
+  std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const VecX in = VecX::NullaryExpr(3 * model.nq + 6, [&] { return u(rng); });
-  VecX oa(model.nq), ob(model.nq);
-  a.evaluate(in, oa);
-  b.evaluate(in, ob);
-  EXPECT_LT((oa - ob).cwiseAbs().maxCoeff(), 1e-9);
+  const VecX in = VecX::NullaryExpr(3 * model.nq, [&] { return u(rng); });
+  VecX a(model.nq), b(model.nq);
+  with->evaluate(in, a);
+  without.evaluate(in, b);
+  const double law = pc.passive[0].value(in[knee], in[model.nq + knee]);
+  ASSERT_GT(std::abs(law), 1e-3) << "the test could not tell";
+  for (int j = 0; j < model.nq; ++j) EXPECT_NEAR(a[j], b[j] - (j == knee ? law : 0.0), 1e-9) << model.joints[j].name;
+}
+
+TEST(ContactForces, ACarriedPointMassMovesLikeThatMassAddedToItsSegment) {
+  // An independent path: a point mass rigidly held at a point acts on the body as the same mass
+  // added to that point's segment (its centre of mass and its inertia by the parallel-axis
+  // theorem). τ of Eq. 1 on the heavier model must equal τ − J_lᵀ m (g − ẍ_p) on the original one,
+  // in motion (q, q̇, q̈ random), on every joint.
+  const Model model = load_model(kLowerBody);
+  const NamedPoint& p = model.points[model.point_index("right_toe")];
+  ASSERT_TRUE(model.joints[p.joint].has_segment);
+  const double ml = 7.5;
+  Model heavier = model;
+  Segment& s = heavier.joints[p.joint].segment;
+  const double M = s.mass + ml;
+  const Vec3 com = (s.mass * s.com + ml * p.position) / M;
+  auto shifted = [](double m, const Vec3& d) { return Mat3(m * (d.squaredNorm() * Mat3::Identity() - d * d.transpose())); };
+  s.inertia = s.inertia + shifted(s.mass, s.com - com) + shifted(ml, p.position - com);
+  s.mass = M;
+  s.com = com;
+  heavier.finalize();
+  std::vector<int> rows(model.nq);
+  for (int j = 0; j < model.nq; ++j) rows[j] = j;
+  ContactTorqueTerm loaded(model, {}, rows, 1.0, {}, {{p.joint, p.position, ml, Vec3::Zero()}});
+  Data data(heavier);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VecX in = VecX::NullaryExpr(3 * model.nq, [&] { return u(rng); });
+    VecX r(model.nq);
+    loaded.evaluate(in, r);
+    const VecX tau = inverse_dynamics(heavier, data, in.head(model.nq), in.segment(model.nq, model.nq), in.tail(model.nq));
+    EXPECT_LT((r - tau).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, tau.cwiseAbs().maxCoeff())) << "trial " << trial;
+  }
+}
+
+TEST(ContactForces, TheMinMaxBalancesTheBodyWithACarriedMass) {
+  // joint_torque_minmax with balance: true on a phase with a load: its balance rows carry the
+  // load, so standing still the floor holds the body's weight and the load's
+  const std::string text = standing_still(R"(    loads: [{point: right_toe, mass: 12}]
+terms:
+  - {name: max torque, type: joint_torque_minmax, phase: stand, parameters: {balance: true}}
+)");
+  LoadedProblem lp = load_problem_from_string(text, "stand_loaded.yaml");
+  const solvers::SolveResult r = solve(lp);
+  ASSERT_TRUE(solvers::succeeded(r.status)) << describe(r);
+  const PhaseContact& pc = *lp.phases[0].contact;
+  for (int k = 0; k < lp.problem->num_nodes(lp.phases[0].id); ++k) {
+    const VecX F = forces_at(lp, 0, k, r.x) * pc.force_scale;
+    double fz = 0.0;
+    for (int c = 0; c < 4; ++c) fz += F[3 * c + 2];
+    EXPECT_NEAR(fz, (lp.model->total_mass + 12.0) * kG, 1e-6) << "node " << k;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -645,6 +706,6 @@ TEST(ContactSamples, EveryNewTermClassHasASample) {
   const Model model = load_model(kLowerBody);
   std::vector<std::string> names;
   for (const ocp::TermSample& s : term_samples(model)) names.push_back(s.name);
-  for (const char* name : {"loaded_joint_torque", "friction_cone", "zmp_support"})
+  for (const char* name : {"contact_torque(loads, passive)", "friction_cone", "zmp_support"})
     EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
 }

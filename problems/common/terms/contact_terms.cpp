@@ -29,133 +29,7 @@ constexpr double kMaxZmpMargin = 0.1;            ///< m
 constexpr double kMaxVerticalForce = 10.0;       ///< body weights
 constexpr double kMaxPolygonCoordinate = 100.0;  ///< m: a fixed support polygon's vertices
 
-/// The inputs from q̈ on (q̈ and the forces) and the root translations' q, q̇ are linear with no
-/// products among them: τ = M(q) q̈ + h(q, q̇) − J(q)ᵀ F (see body_terms.cpp), and a load's
-/// F = m (g − ẍ_p) is linear in q̈ with ẍ_p and J_p independent of the root translations.
-std::vector<bool> accelerations_forces_and_translations(int num_inputs, const Model& model) {
-  std::vector<bool> lin(num_inputs, false);
-  for (int i = 2 * model.nq; i < num_inputs; ++i) lin[i] = true;
-  for (int j = 0; j < root_translations(model); ++j) lin[j] = lin[model.nq + j] = true;
-  return lin;
-}
 }  // namespace
-
-// ============================== LoadedJointTorqueTerm ==============================
-
-LoadedJointTorqueTerm::LoadedJointTorqueTerm(const Model& model, std::vector<PhaseContact::Point> contacts,
-                                             std::vector<PhaseContact::Load> loads, std::vector<int> joints,
-                                             double force_scale)
-    : model_(model),
-      contacts_(std::move(contacts)),
-      loads_(std::move(loads)),
-      joints_(std::move(joints)),
-      scale_(force_scale),
-      data_(model),
-      pj_(model.nq) {
-  for (int j : joints_)
-    if (j < 0 || j >= model.nq) throw std::invalid_argument(fmt::format("loaded joint torque term: joint {} out of range", j));
-  for (const auto& c : contacts_)
-    if (c.joint < 0 || c.joint >= model.nq)
-      throw std::invalid_argument(fmt::format("loaded joint torque term: contact joint {} out of range", c.joint));
-  for (const auto& l : loads_)
-    if (l.point.joint < 0 || l.point.joint >= model.nq || !(l.mass >= 0.0))
-      throw std::invalid_argument(fmt::format("loaded joint torque term: load at '{}' invalid", l.point.name));
-  q_ = qd_ = qdd_ = ext_ = VecX::Zero(model.nq);
-  dext_ = MatX::Zero(model.nq, model.nq);
-}
-
-void LoadedJointTorqueTerm::unpack(ocp::ConstVec in) {
-  const int n = model_.nq;
-  q_ = in.segment(0, n);
-  qd_ = in.segment(n, n);
-  qdd_ = in.segment(2 * n, n);
-}
-
-Vec3 LoadedJointTorqueTerm::load_force(const PhaseContact::Load& l) const {
-  if (l.mass <= 0.0) return l.force;
-  const Vec3 acc = point_state(data_, l.point.joint, l.point.local).acceleration;
-  return l.mass * (model_.gravity.head<3>() - acc);  // weight and d'Alembert force of a point mass
-}
-
-void LoadedJointTorqueTerm::evaluate(ocp::ConstVec in, ocp::OutVec out) {
-  unpack(in);
-  const int n = model_.nq;
-  const VecX& tau = inverse_dynamics(model_, data_, q_, qd_, qdd_);  // and the motion pass
-  ext_.setZero();
-  for (size_t c = 0; c < contacts_.size(); ++c)
-    add_external_force(model_, data_, contacts_[c].joint, contacts_[c].local, scale_ * in.segment<3>(3 * n + 3 * c),
-                       Vec3::Zero(), ext_);
-  for (const auto& l : loads_)
-    add_external_force(model_, data_, l.point.joint, l.point.local, load_force(l), Vec3::Zero(), ext_);
-  for (size_t r = 0; r < joints_.size(); ++r) out[r] = tau[joints_[r]] - ext_[joints_[r]];
-}
-
-void LoadedJointTorqueTerm::jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) {
-  unpack(in);
-  const int n = model_.nq;
-  inverse_dynamics_derivatives(model_, data_, q_, qd_, qdd_);
-  ext_.setZero();
-  dext_.setZero();
-  for (size_t c = 0; c < contacts_.size(); ++c) {
-    const Vec3 F = scale_ * in.segment<3>(3 * n + 3 * c);
-    add_external_force(model_, data_, contacts_[c].joint, contacts_[c].local, F, Vec3::Zero(), ext_);
-    add_external_force_derivative(model_, data_, contacts_[c].joint, contacts_[c].local, F, Vec3::Zero(), dext_);
-  }
-  for (const auto& l : loads_) {  // ∂(J_lᵀ F)/∂q at fixed F; F's own dependence below
-    const Vec3 F = load_force(l);
-    add_external_force(model_, data_, l.point.joint, l.point.local, F, Vec3::Zero(), ext_);
-    add_external_force_derivative(model_, data_, l.point.joint, l.point.local, F, Vec3::Zero(), dext_);
-  }
-  for (size_t r = 0; r < joints_.size(); ++r) {
-    const int j = joints_[r];
-    out[r] = data_.tau[j] - ext_[j];
-    J.block(r, 0, 1, n) = data_.dtau_dq.row(j) - dext_.row(j);
-    J.block(r, n, 1, n) = data_.dtau_dqd.row(j);
-    J.block(r, 2 * n, 1, n) = data_.M.row(j);
-  }
-  // a point mass: −J_lᵀ ∂F/∂(q, q̇, q̈) = m J_lᵀ ∂ẍ_p/∂(q, q̇, q̈), with ∂ẍ/∂q̈ = ∂x/∂q (points.hpp)
-  for (const auto& l : loads_) {
-    if (l.mass <= 0.0) continue;
-    point_jacobians(model_, data_, l.point.joint, l.point.local, pj_, true);
-    for (size_t r = 0; r < joints_.size(); ++r) {
-      const int j = joints_[r];
-      for (int k = 0; k < n; ++k) {
-        J(r, k) += l.mass * pj_.pos_q.col(j).dot(pj_.acc_q.col(k));
-        J(r, n + k) += l.mass * pj_.pos_q.col(j).dot(pj_.acc_qd.col(k));
-        J(r, 2 * n + k) += l.mass * pj_.pos_q.col(j).dot(pj_.pos_q.col(k));
-      }
-    }
-  }
-  // ∂r/∂F_c = −s J_cᵀ rows
-  for (size_t c = 0; c < contacts_.size(); ++c) {
-    point_jacobians(model_, data_, contacts_[c].joint, contacts_[c].local, pj_, false);
-    for (size_t r = 0; r < joints_.size(); ++r)
-      J.block<1, 3>(r, 3 * n + 3 * c) = -scale_ * pj_.pos_q.col(joints_[r]).transpose();
-  }
-}
-
-ocp::Pattern LoadedJointTorqueTerm::pattern() const {
-  const int n = model_.nq;
-  ocp::Pattern p = ocp::Pattern::Constant(num_outputs(), num_inputs(), false);
-  for (size_t r = 0; r < joints_.size(); ++r) {
-    const int j = joints_[r];
-    for (int b = 0; b < 3; ++b)
-      for (int k = 0; k < n; ++k) p(r, b * n + k) = model_.path(j, k) != 0;
-    for (size_t c = 0; c < contacts_.size(); ++c)
-      if (model_.is_ancestor_or_self(j, contacts_[c].joint)) p.block(r, 3 * n + 3 * c, 1, 3).setConstant(true);
-    for (const auto& l : loads_)
-      if (model_.is_ancestor_or_self(j, l.point.joint))
-        for (int k = l.point.joint; k >= 0; k = model_.joints[k].parent)
-          for (int b = 0; b < (l.mass > 0.0 ? 3 : 1); ++b) p(r, b * n + k) = true;
-  }
-  return p;
-}
-
-std::vector<bool> LoadedJointTorqueTerm::linear_inputs() const {
-  return accelerations_forces_and_translations(num_inputs(), model_);
-}
-
-std::string LoadedJointTorqueTerm::output_name(int r) const { return "tau " + model_.joints[joints_[r]].name; }
 
 // ============================== FrictionConeTerm ==============================
 
@@ -660,15 +534,23 @@ std::shared_ptr<const PhaseContact> load_phase_contact(const YamlReader& r, cons
   return pc;
 }
 
+std::vector<ContactTorqueTerm::Contact> torque_contacts(const PhaseContact& contact) {
+  std::vector<ContactTorqueTerm::Contact> cs;
+  for (const auto& p : contact.points) cs.push_back({p.joint, p.local});
+  return cs;
+}
+
+std::vector<ContactTorqueTerm::Load> torque_loads(const PhaseContact& contact) {
+  std::vector<ContactTorqueTerm::Load> ls;
+  for (const auto& l : contact.loads) ls.push_back({l.point.joint, l.point.local, l.mass, l.force});
+  return ls;
+}
+
 std::shared_ptr<ocp::Term> net_torque_term(const Model& model, const PhaseContact* contact, const std::vector<int>& joints) {
   if (!contact) return std::make_shared<JointTorqueTerm>(model, joints);
   if (!contact->has_forces() && contact->loads.empty()) return std::make_shared<JointTorqueTerm>(model, joints, contact->passive);
-  if (contact->loads.empty()) {
-    std::vector<ContactTorqueTerm::Contact> cs;
-    for (const auto& p : contact->points) cs.push_back({p.joint, p.local});
-    return std::make_shared<ContactTorqueTerm>(model, cs, joints, contact->force_scale, contact->passive);
-  }
-  return std::make_shared<LoadedJointTorqueTerm>(model, contact->points, contact->loads, joints, contact->force_scale);
+  return std::make_shared<ContactTorqueTerm>(model, torque_contacts(*contact), joints, contact->force_scale,
+                                             contact->passive, torque_loads(*contact));
 }
 
 // ============================== zmp_in_support ==============================
@@ -898,12 +780,17 @@ void add_contact_term_samples(const Model& model, std::vector<ocp::TermSample>& 
   std::vector<int> rows(model.nq);
   for (int j = 0; j < model.nq; ++j) rows[j] = j;
   // a point mass at the first point and a constant force at the last, with contact forces at up to
-  // two points (scaled like the problem files' default, body weights)
-  std::vector<PhaseContact::Load> loads = {{pts.front(), 5.0, Vec3::Zero()}, {pts.back(), 0.0, Vec3(10.0, -20.0, -30.0)}};
-  std::vector<PhaseContact::Point> contacts(pts.begin(), pts.begin() + std::min<size_t>(2, pts.size()));
-  const int nc = static_cast<int>(contacts.size());
-  samples.push_back({"loaded_joint_torque",
-                     std::make_shared<LoadedJointTorqueTerm>(model, contacts, loads, rows, 700.0),
+  // two points (scaled like the problem files' default, body weights) and a passive torque on the
+  // first actuated joint: every part of ContactTorqueTerm at once
+  PhaseContact pc;
+  pc.points.assign(pts.begin(), pts.begin() + std::min<size_t>(2, pts.size()));
+  pc.loads = {{pts.front(), 5.0, Vec3::Zero()}, {pts.back(), 0.0, Vec3(10.0, -20.0, -30.0)}};
+  std::vector<PassiveJointTorque> passive;
+  for (int j = 0; j < model.nq && passive.empty(); ++j)
+    if (model.joints[j].actuated) passive.push_back({j, model.joints[j].name, 0.2, {0.5, -3.0, 1.5, 4.0}, 0.7, -0.4, 0.6});
+  const int nc = static_cast<int>(pc.points.size());
+  samples.push_back({"contact_torque(loads, passive)",
+                     std::make_shared<ContactTorqueTerm>(model, torque_contacts(pc), rows, 700.0, passive, torque_loads(pc)),
                      [body_state, nc](std::mt19937& rng) {
                        std::uniform_real_distribution<double> u(-1.0, 1.0);
                        VecX x = body_state(rng);

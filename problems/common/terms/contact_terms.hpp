@@ -25,6 +25,7 @@
 #include "dynamics/whole_body.hpp"
 #include "ocp/term.hpp"
 #include "ocp/term_check.hpp"
+#include "problems/common/body_terms.hpp"
 #include "problems/common/term_registry.hpp"
 
 namespace predyn {
@@ -89,43 +90,15 @@ std::shared_ptr<const PhaseContact> load_phase_contact(const YamlReader& reader,
                                                        const PhaseInfo& phase, const Model* model,
                                                        ocp::OcpProblem& problem, const std::string& base_dir = "");
 
+/// The phase's contact points and carried loads as ContactTorqueTerm takes them.
+std::vector<ContactTorqueTerm::Contact> torque_contacts(const PhaseContact& contact);
+std::vector<ContactTorqueTerm::Load> torque_loads(const PhaseContact& contact);
+
 /// The net generalized force at `joints` on a phase with `contact` (null: no contact, no loads):
-/// JointTorqueTerm, ContactTorqueTerm (contact forces only) or LoadedJointTorqueTerm (loads).
+/// JointTorqueTerm without forces or loads, else ContactTorqueTerm (forces, loads and the phase's
+/// passive torques).
 std::shared_ptr<ocp::Term> net_torque_term(const Model& model, const PhaseContact* contact,
                                            const std::vector<int>& joints);
-
-/// r_j = τ_j(q, q̇, q̈) − Σ_c J_cᵀ (s F_c) − Σ_l J_lᵀ F_l for the selected joints: the generalized force
-/// the actuators supply when contact forces F_c (inputs, scaled by s) and carried loads act. A load of
-/// mass m at point p pulls with F_l = m (g − ẍ_p) (its weight and its inertia: a point mass rigidly
-/// held); a force load is constant. Inputs [q; q̇; q̈; F_1; …; F_C]; ∂/∂q of a load's part is
-/// ∂(J_lᵀ F)/∂q at fixed F (add_external_force_derivative) plus J_lᵀ ∂F/∂q = −m J_lᵀ ∂ẍ_p/∂q.
-class LoadedJointTorqueTerm final : public ocp::Term {
- public:
-  LoadedJointTorqueTerm(const Model& model, std::vector<PhaseContact::Point> contacts,
-                        std::vector<PhaseContact::Load> loads, std::vector<int> joints, double force_scale = 1.0);
-  std::string type() const override { return "loaded_joint_torque"; }
-  std::shared_ptr<ocp::Term> clone() const override { return std::make_shared<LoadedJointTorqueTerm>(*this); }
-  int num_inputs() const override { return 3 * model_.nq + 3 * static_cast<int>(contacts_.size()); }
-  int num_outputs() const override { return static_cast<int>(joints_.size()); }
-  void evaluate(ocp::ConstVec in, ocp::OutVec out) override;
-  void jacobian(ocp::ConstVec in, ocp::OutVec out, ocp::OutMat J) override;
-  ocp::Pattern pattern() const override;
-  std::vector<bool> linear_inputs() const override;  ///< q̈, the forces, the root translations' q, q̇
-  std::string output_name(int r) const override;
-
- private:
-  void unpack(ocp::ConstVec in);
-  Vec3 load_force(const PhaseContact::Load& l) const;  ///< after the motion pass
-  const Model& model_;
-  std::vector<PhaseContact::Point> contacts_;
-  std::vector<PhaseContact::Load> loads_;
-  std::vector<int> joints_;
-  double scale_;
-  Data data_;
-  VecX q_, qd_, qdd_, ext_;
-  MatX dext_;
-  PointJacobians pj_;
-};
 
 /// The friction cone of one contact force: μ² F_z² − F_x² − F_y² (≥ 0 with F_z ≥ 0), inputs F (3).
 class FrictionConeTerm final : public ocp::Term {
@@ -187,7 +160,7 @@ void add_friction_rows(const PhaseContact& pc, const PhaseInfo& ph, ocp::OcpProb
 
 /// Registers zmp_in_support and contact_friction.
 void add_contact_terms(TermRegistry& registry);
-/// Samples of LoadedJointTorqueTerm, FrictionConeTerm and ZmpSupportTerm.
+/// Samples of ContactTorqueTerm with loads, FrictionConeTerm and ZmpSupportTerm.
 void add_contact_term_samples(const Model& model, std::vector<ocp::TermSample>& samples);
 
 }  // namespace predyn
