@@ -176,15 +176,7 @@ void apply_command_line(const WalkCommandOptions& opt, const Model& model, WalkR
     throw InputError("--speed", 0, 0, fmt::format("expected a speed in (0.1, 10] m/s, got {}", req.normal.gait.speed));
   for (auto* s : {&req.solver, &*req.initial_solver, &*req.final_solver}) s->quiet = opt.quiet;
   if (opt.garment) req.normal.passive_torques = load_passive_torques(*opt.garment, model);
-  if (opt.expand_dir) {
-    // the expanded problem files name the stage files' model: it must be the model the walk uses
-    if (load_model(req.expand_model_path).nq != model.nq)
-      throw InputError("--expand", 0, 0,
-                       fmt::format("the walk's model is the stage files' model '{}' reduced (upper_body: held), which "
-                                   "no model file holds",
-                                   req.expand_model_path));
-    req.expand_dir = *opt.expand_dir;
-  }
+  if (opt.expand_dir) req.expand_dir = *opt.expand_dir;
 }
 
 /// What the walk fails to meet: the stages not solved, then each check beyond its limit (Limits).
@@ -429,11 +421,20 @@ int run_walk(const WalkCommandOptions& opt, std::ostream& out, std::ostream& err
     if (opt.expand_dir) {
       check_output_folder(*opt.expand_dir);
       namespace fs = std::filesystem;
+      // The expanded problem files name the walk's model. One reduced by `upper_body: held` is in
+      // no model file: it is written beside them, as DIR/model.yaml.
+      const bool reduced = load_model(req.expand_model_path).nq != model->nq;
+      const fs::path reduced_file = fs::absolute(fs::path(*opt.expand_dir) / "model.yaml").lexically_normal();
       std::vector<std::string> expanded;
       for (const char* stage : {"initial", "normal", "final"})
         expanded.push_back((fs::path(*opt.expand_dir) / (std::string(stage) + ".yaml")).string());
+      if (reduced) expanded.push_back(reduced_file.string());
       check_outputs_are_not_inputs(expanded, walk_inputs(opt));
       fs::create_directories(*opt.expand_dir);
+      if (reduced) {
+        write_file_atomically(reduced_file.string(), held_model_file(*model, req.expand_model_path));
+        req.expand_model_path = reduced_file.string();
+      }
     }
     if (opt.initial_guess_dir) req.initial_guess = read_initial_guess(*opt.initial_guess_dir, *model, req);
     if (opt.running) running_reference = load_running_reference(data_file(kRunningReference));

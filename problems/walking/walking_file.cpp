@@ -8,6 +8,7 @@
 
 #include "dynamics/model_io.hpp"
 #include "dynamics/model_reduction.hpp"
+#include "dynamics/model_scaling.hpp"
 #include "dynamics/yaml_reader.hpp"
 #include "problems/common/problem_file.hpp"
 #include "problems/walking/walking_stage.hpp"
@@ -255,6 +256,14 @@ WalkingStageFile load_walking_stage_file(const std::string& path) {
   if (const YAML::Node c = root["cost"]; YamlReader::present(c)) read_cost(r, c, s);
   read_solver_options(r, root["solver"], f.solver);
   return f;
+}
+
+std::string held_model_file(const Model& reduced, const std::string& full_model_path) {
+  return model_to_yaml(reduced,
+                       fmt::format("{}: the upper body locked at q = 0 and carried by the pelvis (a walking stage "
+                                   "file's upper_body: held)",
+                                   full_model_path),
+                       {fmt::format("derived from {}, whose sources it keeps", full_model_path)});
 }
 
 }  // namespace predyn

@@ -22,4 +22,9 @@ struct WalkingStageFile {
 /// Throws InputError (file, line, column, what was expected) on any problem.
 WalkingStageFile load_walking_stage_file(const std::string& path);
 
+/// A stage file's model reduced by `upper_body: held` (its upper body locked at q = 0 and carried
+/// by the pelvis) as a model file, naming the full model's file `full_model_path` as its origin:
+/// what an expanded stage file names, since no shipped file holds that model.
+std::string held_model_file(const Model& reduced, const std::string& full_model_path);
+
 }  // namespace predyn

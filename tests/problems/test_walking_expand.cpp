@@ -156,6 +156,30 @@ TEST(ExpandedStageFile, LoadsAsAProblemFileIntoTheSameNlp) {
   }
 }
 
+/// A stage file whose upper body is held walks a reduced model that no shipped file holds: written
+/// as a model file (what `predyn walk --expand` puts beside the stages), it loads back, and the
+/// expanded stage naming it builds the same NLP.
+TEST(ExpandedStageFile, AHeldUpperBodyIsWrittenAsAModelFileThatBuildsTheSameNlp) {
+  const WalkingStageFile f =
+      load_walking_stage_file(std::string(PREDYN_SOURCE_DIR) + "/problems/walking/whole_body/normal.yaml");
+  const Model& reduced = *f.model;
+  ASSERT_LT(reduced.nq, load_model(f.model_path).nq) << "the shipped whole-body stage holds its upper body";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "predyn_test_walking_expand_held";
+  std::filesystem::create_directories(dir);
+  const std::string model_file = (dir / "model.yaml").string();
+  std::ofstream(model_file) << held_model_file(reduced, f.model_path);
+  const Model back = load_model(model_file);
+  ASSERT_EQ(back.nq, reduced.nq);
+  EXPECT_NEAR(back.total_mass, reduced.total_mass, 1e-12 * reduced.total_mass);
+  WalkingStageSpec spec = f.spec;
+  spec.mode = WalkingMode::Contact;
+  std::ofstream(dir / "normal.yaml") << expand_walking_stage(reduced, spec, model_file);
+  LoadedProblem lp = load_problem_file((dir / "normal.yaml").string());
+  WalkingStageProblem direct = build_walking_stage_directly(reduced, spec);
+  expect_same_nlp(*direct.problem, *lp.problem, "whole-body normal stage from its file and the held model's");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ExpandedStage, TheEffortCostReplacesTheMinMaxInBothModesAndTheDirectAssemblyRefusesIt) {
   // with torques: effort the stage has no epigraph bound and, in contact mode, its virtual joints'
   // balance as passive_joints rows; the objective is ∫ Σ (τ/limit)² at the guess, which is positive
