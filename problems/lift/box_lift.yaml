@@ -52,4 +52,7 @@ solver:
   name: ipopt
   tolerance: 1.0e-6
   max_iterations: 3000
-  options: {mu_strategy: adaptive}   # the monotone default stalls in restoration on this problem
+  # the monotone default stalls in restoration on this problem; Ipopt's gradient-based scaling with
+  # a largest gradient of 1 (default 100) scales the balance rows, in newtons: 100 iterations (56 s)
+  # against 199 (134 s), measured one after the other (docs/box-lift.md)
+  options: {mu_strategy: adaptive, nlp_scaling_max_gradient: 1}
