@@ -48,12 +48,7 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
                  x[x.size() - 1] = 1.0;
                  return x;
                }});
-  // a passive torque (a garment's fitted law) on the first actuated joint: cubic in angle, linear
-  // in velocity, a fitted range narrower than the random states so both branches are exercised
-  std::vector<PassiveJointTorque> passive;
-  for (int j = 0; j < n && passive.empty(); ++j)
-    if (model.joints[j].actuated)
-      passive.push_back({j, model.joints[j].name, 0.2, {0.5, -3.0, 1.5, 4.0}, 0.7, -0.4, 0.6});
+  const std::vector<PassiveJointTorque> passive = sample_passive_law(model);
   if (!passive.empty())
     s.push_back({"joint_torque(passive)", std::make_shared<JointTorqueTerm>(model, std::vector<int>{}, passive),
                  body_state});
@@ -119,6 +114,12 @@ std::vector<ocp::TermSample> term_samples(const Model& model) {
   add_contact_term_samples(model, s);
   add_cost_term_samples(model, s);
   return s;
+}
+
+std::vector<PassiveJointTorque> sample_passive_law(const Model& model) {
+  for (int j = 0; j < model.nq; ++j)
+    if (model.joints[j].actuated) return {{j, model.joints[j].name, 0.2, {0.5, -3.0, 1.5, 4.0}, 0.7, -0.4, 0.6}};
+  return {};
 }
 
 }  // namespace predyn

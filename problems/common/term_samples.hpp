@@ -8,11 +8,17 @@
 #include <vector>
 
 #include "dynamics/model.hpp"
+#include "dynamics/passive_torque.hpp"
 #include "ocp/term_check.hpp"
 
 namespace predyn {
 
 /// Body terms are built on `model` (which must outlive the samples).
 std::vector<ocp::TermSample> term_samples(const Model& model);
+
+/// The samples' passive law (a garment's fitted law) on the first actuated joint: cubic in angle,
+/// linear in velocity, a fitted range narrower than the random states so both branches are
+/// exercised. Empty when no joint is actuated.
+std::vector<PassiveJointTorque> sample_passive_law(const Model& model);
 
 }  // namespace predyn

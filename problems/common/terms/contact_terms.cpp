@@ -14,6 +14,7 @@
 #include "problems/common/body_terms.hpp"
 #include "problems/common/dynamics_checks.hpp"
 #include "problems/common/passive_torque_file.hpp"
+#include "problems/common/term_samples.hpp"
 #include "problems/common/terms/point_terms.hpp"
 
 namespace predyn {
@@ -785,9 +786,7 @@ void add_contact_term_samples(const Model& model, std::vector<ocp::TermSample>& 
   PhaseContact pc;
   pc.points.assign(pts.begin(), pts.begin() + std::min<size_t>(2, pts.size()));
   pc.loads = {{pts.front(), 5.0, Vec3::Zero()}, {pts.back(), 0.0, Vec3(10.0, -20.0, -30.0)}};
-  std::vector<PassiveJointTorque> passive;
-  for (int j = 0; j < model.nq && passive.empty(); ++j)
-    if (model.joints[j].actuated) passive.push_back({j, model.joints[j].name, 0.2, {0.5, -3.0, 1.5, 4.0}, 0.7, -0.4, 0.6});
+  const std::vector<PassiveJointTorque> passive = sample_passive_law(model);
   const int nc = static_cast<int>(pc.points.size());
   samples.push_back({"contact_torque(loads, passive)",
                      std::make_shared<ContactTorqueTerm>(model, torque_contacts(pc), rows, 700.0, passive, torque_loads(pc)),
